@@ -1,0 +1,28 @@
+# Test helpers. Tiers are ctest labels:
+#   unit         pure library tests, no DDS, no processes          (ctest -L unit)
+#   integration  in-process / multi-process DDS on this host       (ctest -L integration)
+#   system       real service binaries against the simulator       (ctest -L system)
+#   interop      other DDS vendors reading our topics              (ctest -L interop)
+#   fuzz-smoke   short libFuzzer runs                               (ctest -L fuzz-smoke)
+# Long suites (soak, full fuzz, experiments) carry the label "long" and are excluded from the
+# default test command (deploy/run-tests.sh runs ctest -LE long).
+
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# roachlab_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+function(roachlab_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} roachlab_test_support GTest::gtest
+                                        GTest::gtest_main roachlab_warnings)
+  gtest_discover_tests(${name}
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    DISCOVERY_TIMEOUT 60)
+endfunction()

@@ -1,0 +1,9 @@
+# Libraries. Each subfolder is one library with include/roachlab/<area>/ headers; none of them
+# does process-level I/O (argv, signals, files chosen by the process, stdout), so tests and tools
+# can link them freely.
+add_subdirectory(core)      # roachlab_core: time, logging sink
+add_subdirectory(dds)       # roachlab_dds: participant, QoS profiles, typed endpoints, topics
+add_subdirectory(protocol)  # roachlab_protocol: XBee API frames, robot payloads, NatNet
+add_subdirectory(sim)       # roachlab_sim: MuJoCo VelociRoACH + firmware, lockstep
+add_subdirectory(vision)    # roachlab_vision: terrain features
+add_subdirectory(learning)  # roachlab_learning: dynamics models and training

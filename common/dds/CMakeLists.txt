@@ -1,0 +1,1 @@
+# (lead: in progress)

@@ -1,0 +1,1 @@
+# roachlab_learning: see the issue that builds this library (work in progress).

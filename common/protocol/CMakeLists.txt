@@ -1,0 +1,1 @@
+# roachlab_protocol: see the issue that builds this library (work in progress).

@@ -1,0 +1,1 @@
+# roachlab_vision: see the issue that builds this library (work in progress).

@@ -1,0 +1,281 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  roachlab QoS: the one file every service loads (deploy/qos/roachlab_qos.xml, or the file named by
+  - -qos-file / ROACHLAB_QOS_FILE). Code asks for a profile by topic role; the role of each topic
+  is in common/dds/include/roachlab/dds/topics.hpp and docs/topics.md explains every choice.
+
+  Naming: participant.<transport> for participants; <role>.writer and <role>.reader for endpoints.
+  Durations are <sec>/<nanosec>.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>roachlab_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <!-- Camera images (up to ~1 MB) must fit one shared-memory buffer: 4 MiB segment. -->
+        <transport_id>roachlab_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>4194304</segment_size>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- ===================================================================== participants -->
+    <!-- Default: shared memory between processes of one host, UDP between hosts. -->
+    <participant profile_name="participant.default" is_default_profile="true">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <!-- A participant that vanishes is forgotten after 3 s (Fast DDS default: 20 s). -->
+            <leaseDuration><sec>3</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>roachlab_shm</transport_id>
+          <transport_id>roachlab_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- UDP only: required across network namespaces and wherever /dev/shm is not shared. -->
+    <participant profile_name="participant.udp">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>roachlab_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Shared memory only: all services on one host, no network traffic at all. -->
+    <participant profile_name="participant.shm">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>roachlab_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- ============================================================ control_command -->
+    <!-- MotorCommand, planner -> radio_gateway, 10 Hz. Reliable, newest only; a sample older
+         than 200 ms is dropped (lifespan); 120 ms deadline = 100 ms period + 20 ms jitter;
+         liveliness is asserted by every write, lost after 300 ms of silence. -->
+    <data_writer profile_name="control_command.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>10000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>120000000</nanosec></period></deadline>
+        <lifespan><duration><sec>0</sec><nanosec>200000000</nanosec></duration></lifespan>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="control_command.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>120000000</nanosec></period></deadline>
+        <lifespan><duration><sec>0</sec><nanosec>200000000</nanosec></duration></lifespan>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- ================================================================ sensor_pose -->
+    <!-- RigidBodyPose, mocap -> planner/recorder, 100-240 Hz. Best effort, newest only: a lost
+         frame is replaced by the next one within ~8 ms. Deadline 50 ms: ~6 frames missing. -->
+    <data_writer profile_name="sensor_pose.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="sensor_pose.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- =========================================================== sensor_telemetry -->
+    <!-- RobotTelemetry, radio_gateway -> planner/recorder, 10 Hz (one per exchange). Best
+         effort, newest only. Deadline 200 ms: two exchanges without a reply. -->
+    <data_writer profile_name="sensor_telemetry.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="sensor_telemetry.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- =============================================================== camera_image -->
+    <!-- CameraImage, camera -> vision_features, 10 Hz, up to 2 MiB. Best effort, newest only;
+         memory grows with the actual image size instead of preallocating the 2 MiB bound. -->
+    <data_writer profile_name="camera_image.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="camera_image.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- =========================================================== terrain_features -->
+    <!-- TerrainFeatures, vision_features -> planner/recorder, 10 Hz, ~100 bytes. Reliable (a
+         feature vector is small and the planner conditions every rollout on it), newest only.
+         Deadline 300 ms: the planner reports stale features beyond that. -->
+    <data_writer profile_name="terrain_features.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>300000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="terrain_features.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>300000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- ============================================================= latched_config -->
+    <!-- PathSpec and other configuration: reliable, the last value kept for late joiners. -->
+    <data_writer profile_name="latched_config.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="latched_config.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
+    <!-- ============================================================= planner_status -->
+    <!-- PlannerStatus, planner -> monitor/recorder, 10 Hz. Best effort, newest only. -->
+    <data_writer profile_name="planner_status.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="planner_status.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- ============================================================= service_status -->
+    <!-- ServiceStatus, every service -> monitor, 1 Hz and on change. Reliable and latched so a
+         monitor started later sees every service's last state at once. -->
+    <data_writer profile_name="service_status.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <deadline><period><sec>2</sec><nanosec>500000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="service_status.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <deadline><period><sec>2</sec><nanosec>500000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,3 @@
+# Executables: services (thin main.cpp + adapter) and the roachlab command-line entry point.
+add_subdirectory(runtime)   # roachlab_runtime: flags, config file, signals for service mains
+add_subdirectory(roachlab)  # the `roachlab <verb>` entry point

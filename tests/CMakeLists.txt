@@ -1,0 +1,20 @@
+include(RoachlabTesting)
+
+add_library(roachlab_test_support STATIC support/shared_data.cpp)
+target_include_directories(roachlab_test_support PUBLIC support)
+target_compile_definitions(roachlab_test_support
+  PRIVATE ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")
+target_link_libraries(roachlab_test_support PRIVATE roachlab_warnings)
+
+add_subdirectory(unit/core)
+add_subdirectory(unit/dds)
+add_subdirectory(unit/protocol)
+add_subdirectory(unit/sim)
+add_subdirectory(unit/vision)
+add_subdirectory(unit/learning)
+add_subdirectory(integration)
+add_subdirectory(interop)
+add_subdirectory(fuzz)
+if(ROACHLAB_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
