@@ -15,6 +15,15 @@
         <type>UDPv4</type>
       </transport_descriptor>
       <transport_descriptor>
+        <!-- UDP on 127.0.0.1 only: a single-host lab (or the simulator) that must not put any
+             packet on a real network. Discovery is unicast to the local ports of the first 32
+             participants (no multicast). -->
+        <transport_id>roachlab_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+      <transport_descriptor>
         <!-- Camera images (up to ~1 MB) must fit one shared-memory buffer: 4 MiB segment. -->
         <transport_id>roachlab_shm</transport_id>
         <type>SHM</type>
@@ -52,6 +61,32 @@
         </builtin>
         <userTransports>
           <transport_id>roachlab_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Loopback UDP only: every participant on this host, nothing on the network. Used by the
+         tests and the single-host simulator demo. -->
+    <participant profile_name="participant.loopback">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+        <userTransports>
+          <transport_id>roachlab_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

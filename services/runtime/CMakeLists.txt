@@ -1,1 +1,8 @@
-# (lead: in progress)
+# roachlab_runtime: what every executable's main() uses (flags, config, signals, log sink).
+add_library(roachlab_runtime STATIC src/service_app.cpp)
+add_library(roachlab::runtime ALIAS roachlab_runtime)
+target_include_directories(roachlab_runtime PUBLIC include)
+target_compile_definitions(roachlab_runtime PRIVATE
+  ROACHLAB_DEFAULT_QOS_FILE="${ROACHLAB_QOS_FILE}")
+target_link_libraries(roachlab_runtime PUBLIC roachlab_dds CLI11::CLI11 Threads::Threads
+                                       PRIVATE roachlab_warnings)

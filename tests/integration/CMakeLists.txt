@@ -1,1 +1,9 @@
-# (lead: in progress)
+# Integration tier: real DDS between threads or processes of this host (loopback / SHM only).
+add_executable(dds_probe dds_probe.cpp)
+target_link_libraries(dds_probe PRIVATE roachlab_runtime roachlab_test_support roachlab_warnings)
+
+roachlab_add_gtest(two_process_test SOURCES two_process_test.cpp
+  LIBS roachlab_dds LABELS integration TIMEOUT 120)
+target_compile_definitions(two_process_test PRIVATE
+  DDS_PROBE_PATH="$<TARGET_FILE:dds_probe>" ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+add_dependencies(two_process_test dds_probe)

@@ -1,1 +1,1 @@
-# (lead: in progress)
+# (no tests yet)

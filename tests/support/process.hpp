@@ -1,0 +1,37 @@
+// Child processes for multi-process and system tests: spawn a real binary, read its stdout,
+// wait with a timeout, kill it. A child still running when the object dies is killed.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace roachlab::test {
+
+class ChildProcess {
+ public:
+  // argv[0] is the executable path. stdout is captured when capture_stdout; stderr is inherited.
+  ChildProcess(const std::vector<std::string>& argv, bool capture_stdout = false,
+               const std::vector<std::string>& extra_env = {});
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  bool running();
+  // Exit code, 128+signal if killed by a signal, or -1 on timeout (the child keeps running).
+  int wait(std::chrono::milliseconds timeout);
+  void kill(int signal);
+  // Everything the child wrote to stdout until it closed it (blocks until EOF).
+  std::string read_all_stdout();
+
+ private:
+  pid_t pid_ = -1;
+  int stdout_fd_ = -1;
+  int status_ = -1;
+  bool reaped_ = false;
+};
+
+}  // namespace roachlab::test
