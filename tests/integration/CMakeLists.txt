@@ -7,3 +7,12 @@ roachlab_add_gtest(two_process_test SOURCES two_process_test.cpp
 target_compile_definitions(two_process_test PRIVATE
   DDS_PROBE_PATH="$<TARGET_FILE:dds_probe>" ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
 add_dependencies(two_process_test dds_probe)
+
+roachlab_add_gtest(service_app_test SOURCES service_app_test.cpp LABELS integration TIMEOUT 120)
+target_compile_definitions(service_app_test PRIVATE DDS_PROBE_PATH="$<TARGET_FILE:dds_probe>")
+add_dependencies(service_app_test dds_probe)
+
+add_test(NAME docs.topics_table_matches_code
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/docs_topics_check.sh" $<TARGET_FILE:roachlab>
+          "${PROJECT_SOURCE_DIR}/docs/topics.md" "${ROACHLAB_QOS_FILE}")
+set_tests_properties(docs.topics_table_matches_code PROPERTIES LABELS "integration" TIMEOUT 60)

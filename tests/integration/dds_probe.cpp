@@ -19,17 +19,21 @@ int main(int argc, char** argv) {
   int match_timeout_ms = 15000;
   bool print = false;
   app.cli().add_option("--count", count, "Samples to publish")->capture_default_str();
-  app.cli().add_option("--period-ms", period_ms, "Period between samples")->check(CLI::Range(1, 10000));
+  app.cli()
+      .add_option("--period-ms", period_ms, "Period between samples")
+      ->check(CLI::Range(1, 10000));
   app.cli().add_option("--linger-ms", linger_ms, "Stay alive this long after the last sample");
   app.cli().add_option("--wait-readers", wait_readers, "Readers to wait for before publishing");
   app.cli().add_option("--match-timeout-ms", match_timeout_ms, "Give up waiting for readers");
   app.cli().add_flag("--print", print, "Print each published sample as a text line on stdout");
-  if (auto rc = app.parse(argc, argv)) return *rc;
+  if (auto rc = app.parse(argc, argv))
+    return *rc;
 
   return app.run([&] {
     roachlab::dds::Participant participant(app.participant_config());
     auto writer = participant.create_writer(roachlab::dds::topics::kMotorCommand);
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(match_timeout_ms);
+    const auto give_up =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(match_timeout_ms);
     while (writer->matched() < wait_readers) {
       if (std::chrono::steady_clock::now() > give_up || app.stop_requested()) {
         std::fprintf(stderr, "dds_probe: no reader matched within %d ms\n", match_timeout_ms);
@@ -47,7 +51,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dds_probe: write %u failed\n", seq);
         return 4;
       }
-      if (print) std::printf("%s\n", roachlab::test::format_command(cmd).c_str());
+      if (print)
+        std::printf("%s\n", roachlab::test::format_command(cmd).c_str());
       next += std::chrono::milliseconds(period_ms);
       std::this_thread::sleep_until(next);
     }

@@ -42,8 +42,10 @@ void exchange(const std::string& transport, int domain) {
   participant.set_event_callback([&](const roachlab::dds::Event& e) {
     const auto now = Clock::now();
     std::lock_guard<std::mutex> lock(seen.mutex);
-    if (e.kind == roachlab::dds::EventKind::kDeadlineMissed) seen.deadline_misses.push_back(now);
-    if (e.kind == roachlab::dds::EventKind::kLivelinessLost) seen.liveliness_losses.push_back(now);
+    if (e.kind == roachlab::dds::EventKind::kDeadlineMissed)
+      seen.deadline_misses.push_back(now);
+    if (e.kind == roachlab::dds::EventKind::kLivelinessLost)
+      seen.liveliness_losses.push_back(now);
   });
   auto reader = participant.create_reader(
       roachlab::dds::topics::kMotorCommand,
@@ -55,10 +57,9 @@ void exchange(const std::string& transport, int domain) {
 
   const unsigned count = 30;
   roachlab::test::ChildProcess probe({DDS_PROBE_PATH, "--transport", transport, "--domain",
-                                      std::to_string(domain), "--qos-file",
-                                      ROACHLAB_QOS_FILE_PATH, "--count", std::to_string(count),
-                                      "--period-ms", "20", "--linger-ms", "1500", "--log-level",
-                                      "warn"});
+                                      std::to_string(domain), "--qos-file", ROACHLAB_QOS_FILE_PATH,
+                                      "--count", std::to_string(count), "--period-ms", "20",
+                                      "--linger-ms", "1500", "--log-level", "warn"});
   ASSERT_EQ(probe.wait(std::chrono::milliseconds(30000)), 0) << "probe publisher failed";
 
   const auto deadline_period = reader->qos().deadline().period;
@@ -80,7 +81,8 @@ void exchange(const std::string& transport, int domain) {
   // The first deadline miss after the last sample, and the first liveliness loss.
   auto first_after = [&](const std::vector<Clock::time_point>& events) {
     for (auto t : events) {
-      if (t > seen.last_sample) return t;
+      if (t > seen.last_sample)
+        return t;
     }
     return Clock::time_point{};
   };
@@ -95,7 +97,11 @@ void exchange(const std::string& transport, int domain) {
   EXPECT_LE(ms_between(seen.last_sample, lost), 1.5 * lease_ms) << transport;
 }
 
-TEST(TwoProcess, UdpLoopbackOnly) { exchange("loopback", 121); }
-TEST(TwoProcess, SharedMemoryOnly) { exchange("shm", 122); }
+TEST(TwoProcess, UdpLoopbackOnly) {
+  exchange("loopback", 121);
+}
+TEST(TwoProcess, SharedMemoryOnly) {
+  exchange("shm", 122);
+}
 
 }  // namespace

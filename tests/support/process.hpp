@@ -12,9 +12,11 @@ namespace roachlab::test {
 
 class ChildProcess {
  public:
-  // argv[0] is the executable path. stdout is captured when capture_stdout; stderr is inherited.
-  ChildProcess(const std::vector<std::string>& argv, bool capture_stdout = false,
-               const std::vector<std::string>& extra_env = {});
+  enum class Output { kInherit, kCaptureStdout, kCaptureBoth };
+  // argv[0] is the executable path. kCaptureStdout pipes stdout; kCaptureBoth pipes stdout and
+  // stderr into the same stream. extra_env entries are "NAME=value".
+  explicit ChildProcess(const std::vector<std::string>& argv, Output output = Output::kInherit,
+                        const std::vector<std::string>& extra_env = {});
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -24,7 +26,7 @@ class ChildProcess {
   // Exit code, 128+signal if killed by a signal, or -1 on timeout (the child keeps running).
   int wait(std::chrono::milliseconds timeout);
   void kill(int signal);
-  // Everything the child wrote to stdout until it closed it (blocks until EOF).
+  // Everything the child wrote to the captured stream until it closed it (blocks until EOF).
   std::string read_all_stdout();
 
  private:

@@ -17,9 +17,15 @@ void set_sink(Sink sink) {
   g_sink = std::move(next);
 }
 
-void set_level(Level lvl) { g_level.store(static_cast<int>(lvl)); }
-Level level() { return static_cast<Level>(g_level.load()); }
-bool enabled(Level lvl) { return static_cast<int>(lvl) >= g_level.load(); }
+void set_level(Level lvl) {
+  g_level.store(static_cast<int>(lvl));
+}
+Level level() {
+  return static_cast<Level>(g_level.load());
+}
+bool enabled(Level lvl) {
+  return static_cast<int>(lvl) >= g_level.load();
+}
 
 void write(Level lvl, std::string_view message) {
   std::shared_ptr<const Sink> sink;
@@ -27,7 +33,8 @@ void write(Level lvl, std::string_view message) {
     std::lock_guard<std::mutex> lock(g_mutex);
     sink = g_sink;
   }
-  if (sink) (*sink)(lvl, message);
+  if (sink)
+    (*sink)(lvl, message);
 }
 
 bool parse_level(std::string_view text, Level& out) {
@@ -42,11 +49,16 @@ bool parse_level(std::string_view text, Level& out) {
 
 std::string_view level_name(Level lvl) {
   switch (lvl) {
-    case Level::kDebug: return "debug";
-    case Level::kInfo: return "info";
-    case Level::kWarn: return "warn";
-    case Level::kError: return "error";
-    case Level::kOff: return "off";
+    case Level::kDebug:
+      return "debug";
+    case Level::kInfo:
+      return "info";
+    case Level::kWarn:
+      return "warn";
+    case Level::kError:
+      return "error";
+    case Level::kOff:
+      return "off";
   }
   return "?";
 }

@@ -21,14 +21,22 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 const char* event_name(EventKind kind) {
   switch (kind) {
-    case EventKind::kMatched: return "matched";
-    case EventKind::kUnmatched: return "unmatched";
-    case EventKind::kDeadlineMissed: return "deadline_missed";
-    case EventKind::kLivelinessLost: return "liveliness_lost";
-    case EventKind::kLivelinessRecovered: return "liveliness_recovered";
-    case EventKind::kIncompatibleQos: return "incompatible_qos";
-    case EventKind::kSampleLost: return "sample_lost";
-    case EventKind::kSampleRejected: return "sample_rejected";
+    case EventKind::kMatched:
+      return "matched";
+    case EventKind::kUnmatched:
+      return "unmatched";
+    case EventKind::kDeadlineMissed:
+      return "deadline_missed";
+    case EventKind::kLivelinessLost:
+      return "liveliness_lost";
+    case EventKind::kLivelinessRecovered:
+      return "liveliness_recovered";
+    case EventKind::kIncompatibleQos:
+      return "incompatible_qos";
+    case EventKind::kSampleLost:
+      return "sample_lost";
+    case EventKind::kSampleRejected:
+      return "sample_rejected";
   }
   return "?";
 }
@@ -40,16 +48,26 @@ std::set<std::string> g_loaded_qos_files;  // guarded by g_qos_mutex
 
 std::string policy_name(fdds::QosPolicyId_t id) {
   switch (id) {
-    case fdds::DURABILITY_QOS_POLICY_ID: return "DURABILITY";
-    case fdds::DEADLINE_QOS_POLICY_ID: return "DEADLINE";
-    case fdds::LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
-    case fdds::RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
-    case fdds::OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
-    case fdds::DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
-    case fdds::PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
-    case fdds::PARTITION_QOS_POLICY_ID: return "PARTITION";
-    case fdds::DATAREPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
-    default: return "policy#" + std::to_string(static_cast<int>(id));
+    case fdds::DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case fdds::DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case fdds::LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case fdds::RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case fdds::OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case fdds::DESTINATIONORDER_QOS_POLICY_ID:
+      return "DESTINATION_ORDER";
+    case fdds::PRESENTATION_QOS_POLICY_ID:
+      return "PRESENTATION";
+    case fdds::PARTITION_QOS_POLICY_ID:
+      return "PARTITION";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    default:
+      return "policy#" + std::to_string(static_cast<int>(id));
   }
 }
 
@@ -61,7 +79,8 @@ std::int64_t to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
 
 void load_qos_file(const std::string& path) {
   std::lock_guard<std::mutex> lock(g_qos_mutex);
-  if (g_loaded_qos_files.count(path) != 0) return;
+  if (g_loaded_qos_files.count(path) != 0)
+    return;
   if (path.empty()) {
     throw DdsError("no QoS file given (flag --qos-file or ROACHLAB_QOS_FILE)");
   }
@@ -127,8 +146,10 @@ class ParticipantCore {
         throw DdsError("could not register type " + type.get_type_name());
       }
     }
-    fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (t == nullptr) throw DdsError("could not create topic " + name);
+    fdds::Topic* t =
+        participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr)
+      throw DdsError("could not create topic " + name);
     topics_.emplace(name, t);
     return t;
   }
@@ -157,7 +178,8 @@ class ParticipantCore {
       std::lock_guard<std::mutex> lock(mutex_);
       cb = callback_;
     }
-    if (cb) cb(event);
+    if (cb)
+      cb(event);
   }
 
   void set_callback(EventCallback cb) {
@@ -172,7 +194,8 @@ class ParticipantCore {
 
  private:
   void destroy() {
-    if (participant_ == nullptr) return;
+    if (participant_ == nullptr)
+      return;
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     participant_ = nullptr;
@@ -192,7 +215,8 @@ class ParticipantCore {
 
 class WriterListener : public fdds::DataWriterListener {
  public:
-  WriterListener(ParticipantCore& core, std::string topic) : core_(core), topic_(std::move(topic)) {}
+  WriterListener(ParticipantCore& core, std::string topic)
+      : core_(core), topic_(std::move(topic)) {}
 
   void on_publication_matched(fdds::DataWriter*,
                               const fdds::PublicationMatchedStatus& status) override {
@@ -200,7 +224,8 @@ class WriterListener : public fdds::DataWriterListener {
     const bool up = status.current_count_change > 0;
     (up ? counters.matched : counters.unmatched) += 1;
     core_.emit({up ? EventKind::kMatched : EventKind::kUnmatched, true, topic_,
-                "readers=" + std::to_string(status.current_count), static_cast<std::int64_t>(status.total_count)});
+                "readers=" + std::to_string(status.current_count),
+                static_cast<std::int64_t>(status.total_count)});
   }
   void on_offered_deadline_missed(fdds::DataWriter*,
                                   const fdds::OfferedDeadlineMissedStatus& status) override {
@@ -234,7 +259,8 @@ class ReaderListener : public fdds::DataReaderListener {
       : core_(core), topic_(std::move(topic)), on_data_(std::move(on_data)) {}
 
   void on_data_available(fdds::DataReader* reader) override {
-    if (on_data_) on_data_(*reader);
+    if (on_data_)
+      on_data_(*reader);
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& status) override {
@@ -242,7 +268,8 @@ class ReaderListener : public fdds::DataReaderListener {
     const bool up = status.current_count_change > 0;
     (up ? counters.matched : counters.unmatched) += 1;
     core_.emit({up ? EventKind::kMatched : EventKind::kUnmatched, false, topic_,
-                "writers=" + std::to_string(status.current_count), static_cast<std::int64_t>(status.total_count)});
+                "writers=" + std::to_string(status.current_count),
+                static_cast<std::int64_t>(status.total_count)});
   }
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& status) override {
@@ -256,12 +283,14 @@ class ReaderListener : public fdds::DataReaderListener {
     if (status.not_alive_count_change > 0) {
       counters.liveliness_lost += 1;
       core_.emit({EventKind::kLivelinessLost, false, topic_,
-                  "alive writers=" + std::to_string(status.alive_count), static_cast<std::int64_t>(status.not_alive_count)});
+                  "alive writers=" + std::to_string(status.alive_count),
+                  static_cast<std::int64_t>(status.not_alive_count)});
     }
     if (status.alive_count_change > 0) {
       counters.liveliness_recovered += 1;
       core_.emit({EventKind::kLivelinessRecovered, false, topic_,
-                  "alive writers=" + std::to_string(status.alive_count), static_cast<std::int64_t>(status.alive_count)});
+                  "alive writers=" + std::to_string(status.alive_count),
+                  static_cast<std::int64_t>(status.alive_count)});
     }
   }
   void on_requested_incompatible_qos(fdds::DataReader*,
@@ -273,11 +302,13 @@ class ReaderListener : public fdds::DataReaderListener {
   }
   void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& status) override {
     counters.samples_lost += static_cast<std::uint64_t>(status.total_count_change);
-    core_.emit({EventKind::kSampleLost, false, topic_, "", static_cast<std::int64_t>(status.total_count)});
+    core_.emit(
+        {EventKind::kSampleLost, false, topic_, "", static_cast<std::int64_t>(status.total_count)});
   }
   void on_sample_rejected(fdds::DataReader*, const fdds::SampleRejectedStatus& status) override {
     counters.samples_rejected += static_cast<std::uint64_t>(status.total_count_change);
-    core_.emit({EventKind::kSampleRejected, false, topic_, "", static_cast<std::int64_t>(status.total_count)});
+    core_.emit({EventKind::kSampleRejected, false, topic_, "",
+                static_cast<std::int64_t>(status.total_count)});
   }
 
   EndpointCounters counters;
@@ -296,8 +327,7 @@ WriterBase::WriterBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport 
   const fdds::DataWriterQos qos = core_->writer_qos(role);
   fdds::Topic* t = core_->topic(type, topic_);
   listener_ = std::make_unique<WriterListener>(*core_, topic_);
-  writer_ = core_->publisher()->create_datawriter(t, qos, listener_.get(),
-                                                  fdds::StatusMask::all());
+  writer_ = core_->publisher()->create_datawriter(t, qos, listener_.get(), fdds::StatusMask::all());
   if (writer_ == nullptr) {
     throw DdsError("could not create writer on " + topic_ + " with QoS role " + std::string(role));
   }
@@ -322,9 +352,15 @@ bool WriterBase::write_raw(void* sample) {
 bool WriterBase::assert_liveliness() {
   return writer_->assert_liveliness() == ReturnCode_t::RETCODE_OK;
 }
-const EndpointCounters& WriterBase::counters() const { return listener_->counters; }
-const fdds::DataWriterQos& WriterBase::qos() const { return writer_->get_qos(); }
-std::int32_t WriterBase::matched() const { return listener_->counters.current_matches.load(); }
+const EndpointCounters& WriterBase::counters() const {
+  return listener_->counters;
+}
+const fdds::DataWriterQos& WriterBase::qos() const {
+  return writer_->get_qos();
+}
+std::int32_t WriterBase::matched() const {
+  return listener_->counters.current_matches.load();
+}
 
 ReaderBase::ReaderBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport type,
                        std::string_view topic, std::string_view role, RawCallback on_data)
@@ -332,8 +368,8 @@ ReaderBase::ReaderBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport 
   const fdds::DataReaderQos qos = core_->reader_qos(role);
   fdds::Topic* t = core_->topic(type, topic_);
   listener_ = std::make_unique<ReaderListener>(*core_, topic_, std::move(on_data));
-  reader_ = core_->subscriber()->create_datareader(t, qos, listener_.get(),
-                                                   fdds::StatusMask::all());
+  reader_ =
+      core_->subscriber()->create_datareader(t, qos, listener_.get(), fdds::StatusMask::all());
   if (reader_ == nullptr) {
     throw DdsError("could not create reader on " + topic_ + " with QoS role " + std::string(role));
   }
@@ -346,10 +382,18 @@ ReaderBase::~ReaderBase() {
   }
 }
 
-const EndpointCounters& ReaderBase::counters() const { return listener_->counters; }
-const fdds::DataReaderQos& ReaderBase::qos() const { return reader_->get_qos(); }
-std::int32_t ReaderBase::matched() const { return listener_->counters.current_matches.load(); }
-void ReaderBase::count_sample() { listener_->counters.samples += 1; }
+const EndpointCounters& ReaderBase::counters() const {
+  return listener_->counters;
+}
+const fdds::DataReaderQos& ReaderBase::qos() const {
+  return reader_->get_qos();
+}
+std::int32_t ReaderBase::matched() const {
+  return listener_->counters.current_matches.load();
+}
+void ReaderBase::count_sample() {
+  listener_->counters.samples += 1;
+}
 
 SampleMeta make_meta(const fdds::SampleInfo& info) {
   SampleMeta meta;
@@ -373,8 +417,12 @@ Participant::Participant(const ParticipantConfig& cfg)
 
 Participant::~Participant() = default;
 
-const std::string& Participant::name() const { return core_->name(); }
-int Participant::domain_id() const { return core_->domain_id(); }
+const std::string& Participant::name() const {
+  return core_->name();
+}
+int Participant::domain_id() const {
+  return core_->domain_id();
+}
 void Participant::set_event_callback(EventCallback callback) {
   core_->set_callback(std::move(callback));
 }

@@ -22,7 +22,8 @@ std::string default_qos_file() {
 
 std::string local_host_name() {
   char buf[256] = {0};
-  if (gethostname(buf, sizeof(buf) - 1) != 0 || buf[0] == '\0') return "localhost";
+  if (gethostname(buf, sizeof(buf) - 1) != 0 || buf[0] == '\0')
+    return "localhost";
   return buf;
 }
 
@@ -71,7 +72,8 @@ ServiceApp::ServiceApp(std::string service, std::string description)
       ->check(CLI::ExistingFile)
       ->capture_default_str();
   cli_.add_option("--transport", transport_,
-                  "DDS transport: default (shared memory + UDP), udp, loopback (127.0.0.1 only) or shm (env ROACHLAB_TRANSPORT)")
+                  "DDS transport: default (shared memory + UDP), udp, loopback (127.0.0.1 only) or "
+                  "shm (env ROACHLAB_TRANSPORT)")
       ->envname("ROACHLAB_TRANSPORT")
       ->check(CLI::IsMember({"default", "udp", "loopback", "shm"}))
       ->capture_default_str();
@@ -94,8 +96,10 @@ void ServiceApp::signal_loop() {
   sigset_t set = stop_signals();
   while (true) {
     int sig = 0;
-    if (sigwait(&set, &sig) != 0) continue;
-    if (exiting_) return;
+    if (sigwait(&set, &sig) != 0)
+      continue;
+    if (exiting_)
+      return;
     log::info("received ", sig == SIGINT ? "SIGINT" : "SIGTERM", ", stopping");
     request_stop();
   }

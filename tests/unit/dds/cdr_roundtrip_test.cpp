@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <string>
 
 #include "roachlab/dds/topics.hpp"
 
@@ -15,7 +16,8 @@ T roundtrip(const T& in, std::uint32_t* serialized_size = nullptr) {
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.m_typeSize);
   EXPECT_TRUE(type.serialize(const_cast<T*>(&in), &payload));
   EXPECT_LE(payload.length, type.m_typeSize);
-  if (serialized_size != nullptr) *serialized_size = payload.length;
+  if (serialized_size != nullptr)
+    *serialized_size = payload.length;
   T out;
   EXPECT_TRUE(type.deserialize(&payload, &out));
   return out;
@@ -128,7 +130,8 @@ TEST(CdrRoundTrip, CameraImageLarge) {
   img.encoding(roach::IMAGE_BGR8);
   img.step(227 * 3);
   std::vector<std::uint8_t> data(227u * 227u * 3u);
-  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 31u + 7u);
+  for (size_t i = 0; i < data.size(); ++i)
+    data[i] = static_cast<std::uint8_t>(i * 31u + 7u);
   img.data(data);
   img.capture_time_ns(-1);
   std::uint32_t size = 0;
@@ -220,6 +223,32 @@ TEST(CdrRoundTrip, ServiceStatus) {
   roach::ServiceStatus other = s;
   other.service("mocap@lab-a");
   EXPECT_NE(key_of(s), key_of(other));
+}
+
+template <class T>
+std::string registered_name() {
+  typename roachlab::dds::PubSubTypeOf<T>::type type;
+  return type.getName();
+}
+
+TEST(Topics, TableMatchesTheGeneratedTypesAndRoles) {
+  namespace tp = roachlab::dds::topics;
+  const auto& all = roachlab::dds::kAllTopics;
+  EXPECT_EQ(all[0].type, registered_name<roach::MotorCommand>());
+  EXPECT_EQ(all[1].type, registered_name<roach::RobotTelemetry>());
+  EXPECT_EQ(all[2].type, registered_name<roach::RigidBodyPose>());
+  EXPECT_EQ(all[3].type, registered_name<roach::CameraImage>());
+  EXPECT_EQ(all[4].type, registered_name<roach::TerrainFeatures>());
+  EXPECT_EQ(all[5].type, registered_name<roach::PathSpec>());
+  EXPECT_EQ(all[6].type, registered_name<roach::PlannerStatus>());
+  EXPECT_EQ(all[7].type, registered_name<roach::ServiceStatus>());
+  EXPECT_EQ(all[0].name, tp::kMotorCommand.name);
+  for (const auto& t : all) {
+    bool role_declared = false;
+    for (auto role : roachlab::dds::kQosRoles)
+      role_declared |= (role == t.role);
+    EXPECT_TRUE(role_declared) << t.name << " uses undeclared role " << t.role;
+  }
 }
 
 }  // namespace

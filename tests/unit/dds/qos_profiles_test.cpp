@@ -24,7 +24,8 @@ ParticipantConfig config(const std::string& transport = "loopback") {
 }
 
 double ms(const eprosima::fastrtps::Duration_t& d) {
-  if (d == eprosima::fastrtps::c_TimeInfinite) return -1.0;
+  if (d == eprosima::fastrtps::c_TimeInfinite)
+    return -1.0;
   return d.seconds * 1e3 + d.nanosec * 1e-6;
 }
 
@@ -100,7 +101,8 @@ TEST(QosProfilesAll, EveryDeclaredRoleExistsInTheFile) {
 
 TEST(QosProfilesAll, EveryTransportProfileCreatesAParticipant) {
   for (auto transport : roachlab::dds::kTransports) {
-    if (transport == "default" || transport == "udp") continue;  // would use real interfaces
+    if (transport == "default" || transport == "udp")
+      continue;  // would use real interfaces
     EXPECT_NO_THROW(Participant p(config(std::string(transport)))) << transport;
   }
 }

@@ -35,19 +35,23 @@ std::string concat(const Args&... args) {
 
 template <class... Args>
 void debug(const Args&... args) {
-  if (enabled(Level::kDebug)) write(Level::kDebug, detail::concat(args...));
+  if (enabled(Level::kDebug))
+    write(Level::kDebug, detail::concat(args...));
 }
 template <class... Args>
 void info(const Args&... args) {
-  if (enabled(Level::kInfo)) write(Level::kInfo, detail::concat(args...));
+  if (enabled(Level::kInfo))
+    write(Level::kInfo, detail::concat(args...));
 }
 template <class... Args>
 void warn(const Args&... args) {
-  if (enabled(Level::kWarn)) write(Level::kWarn, detail::concat(args...));
+  if (enabled(Level::kWarn))
+    write(Level::kWarn, detail::concat(args...));
 }
 template <class... Args>
 void error(const Args&... args) {
-  if (enabled(Level::kError)) write(Level::kError, detail::concat(args...));
+  if (enabled(Level::kError))
+    write(Level::kError, detail::concat(args...));
 }
 
 }  // namespace roachlab::log

@@ -9,10 +9,10 @@
 namespace roachlab::dds {
 
 enum class EventKind {
-  kMatched,              // a remote endpoint matched (writer<->reader)
-  kUnmatched,            // a matched remote endpoint went away
-  kDeadlineMissed,       // writer: offered deadline missed; reader: requested deadline missed
-  kLivelinessLost,       // writer: this writer lost liveliness; reader: a writer stopped being alive
+  kMatched,         // a remote endpoint matched (writer<->reader)
+  kUnmatched,       // a matched remote endpoint went away
+  kDeadlineMissed,  // writer: offered deadline missed; reader: requested deadline missed
+  kLivelinessLost,  // writer: this writer lost liveliness; reader: a writer stopped being alive
   kLivelinessRecovered,  // reader: a writer became alive (again)
   kIncompatibleQos,      // a remote endpoint on the topic has QoS we cannot match
   kSampleLost,           // reader: a sample never arrived (best effort gaps, history overflow)

@@ -2,10 +2,11 @@
 //
 //   dds::ParticipantConfig cfg{.service = "planner", .host = "labpc", .domain_id = 7,
 //                              .qos_file = "deploy/qos/roachlab_qos.xml"};
-//   dds::Participant participant(cfg);                       // loads the XML, creates the participant
-//   auto writer = participant.create_writer(dds::topics::kMotorCommand);
-//   auto reader = participant.create_reader(dds::topics::kRigidBodyPose,
-//                                           [](const roach::RigidBodyPose& p, const SampleInfo&) {});
+//   dds::Participant participant(cfg);                       // loads the XML, creates the
+//   participant auto writer = participant.create_writer(dds::topics::kMotorCommand); auto reader =
+//   participant.create_reader(dds::topics::kRigidBodyPose,
+//                                           [](const roach::RigidBodyPose& p, const SampleInfo&)
+//                                           {});
 //
 // Endpoints keep the participant alive; the participant is deleted (with everything in it) when
 // the last of them and the Participant object are gone. Reader callbacks run on a DDS thread.
@@ -42,10 +43,10 @@ class DdsError : public std::runtime_error {
 };
 
 struct ParticipantConfig {
-  std::string service = "roachlab";  // service name; the participant is named service@host
-  std::string host = "localhost";    // host name used in the participant name
-  int domain_id = 0;                 // DDS domain, 0..232
-  std::string qos_file;              // path of the QoS XML file (required)
+  std::string service = "roachlab";   // service name; the participant is named service@host
+  std::string host = "localhost";     // host name used in the participant name
+  int domain_id = 0;                  // DDS domain, 0..232
+  std::string qos_file;               // path of the QoS XML file (required)
   std::string transport = "default";  // participant profile "participant.<transport>"
 };
 
@@ -149,9 +150,11 @@ class Reader {
   void drain(fdds::DataReader& reader) {
     fdds::SampleInfo info;
     while (reader.take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+      if (!info.valid_data)
+        continue;
       base_.count_sample();
-      if (callback_) callback_(scratch_, detail::make_meta(info));
+      if (callback_)
+        callback_(scratch_, detail::make_meta(info));
     }
   }
 

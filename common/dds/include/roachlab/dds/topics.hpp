@@ -14,10 +14,10 @@ namespace roachlab::dds {
 template <class T>
 struct PubSubTypeOf;
 
-#define ROACHLAB_DDS_PUBSUB(Type)          \
-  template <>                              \
-  struct PubSubTypeOf<roach::Type> {       \
-    using type = roach::Type##PubSubType;  \
+#define ROACHLAB_DDS_PUBSUB(Type)         \
+  template <>                             \
+  struct PubSubTypeOf<roach::Type> {      \
+    using type = roach::Type##PubSubType; \
   }
 ROACHLAB_DDS_PUBSUB(MotorCommand);
 ROACHLAB_DDS_PUBSUB(RobotTelemetry);
@@ -53,10 +53,27 @@ inline constexpr Topic<roach::ServiceStatus> kServiceStatus{"roach/service_statu
                                                             "service_status"};
 }  // namespace topics
 
+// Every topic, for tools that list or echo them (`roachlab topics`, the monitor).
+struct TopicInfo {
+  std::string_view name;
+  std::string_view type;  // registered DDS type name
+  std::string_view role;
+};
+inline constexpr std::array<TopicInfo, 8> kAllTopics{{
+    {topics::kMotorCommand.name, "roach::MotorCommand", topics::kMotorCommand.role},
+    {topics::kRobotTelemetry.name, "roach::RobotTelemetry", topics::kRobotTelemetry.role},
+    {topics::kRigidBodyPose.name, "roach::RigidBodyPose", topics::kRigidBodyPose.role},
+    {topics::kCameraImage.name, "roach::CameraImage", topics::kCameraImage.role},
+    {topics::kTerrainFeatures.name, "roach::TerrainFeatures", topics::kTerrainFeatures.role},
+    {topics::kPathSpec.name, "roach::PathSpec", topics::kPathSpec.role},
+    {topics::kPlannerStatus.name, "roach::PlannerStatus", topics::kPlannerStatus.role},
+    {topics::kServiceStatus.name, "roach::ServiceStatus", topics::kServiceStatus.role},
+}};
+
 // Every QoS role the XML file must define (a .writer and a .reader profile each).
 inline constexpr std::array<std::string_view, 8> kQosRoles{
-    "control_command", "sensor_pose",    "sensor_telemetry", "camera_image",
-    "terrain_features", "latched_config", "planner_status",  "service_status"};
+    "control_command",  "sensor_pose",    "sensor_telemetry", "camera_image",
+    "terrain_features", "latched_config", "planner_status",   "service_status"};
 
 // Participant profiles: participant.<transport>.
 inline constexpr std::array<std::string_view, 4> kTransports{"default", "udp", "loopback", "shm"};

@@ -38,6 +38,8 @@ class ServiceApp {
   ServiceApp& operator=(const ServiceApp&) = delete;
 
   CLI::App& cli() { return cli_; }
+  // Log level when --log-level is not given ("info" unless changed before parse()).
+  void set_default_log_level(std::string level) { log_level_ = std::move(level); }
 
   // Parses the command line and the --config file. Returns an exit code to return from main
   // (0 after --help, 2 with a message on stderr for a bad flag or config value), or nullopt to go
