@@ -9,6 +9,7 @@ target_link_libraries(roachlab_test_support PRIVATE roachlab_warnings)
 
 add_subdirectory(unit/core)
 add_subdirectory(unit/dds)
+add_subdirectory(unit/io)
 add_subdirectory(unit/protocol)
 add_subdirectory(unit/sim)
 add_subdirectory(unit/vision)

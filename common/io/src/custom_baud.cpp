@@ -1,0 +1,18 @@
+// termios2 for non-standard baud rates (Linux). Kept apart from <termios.h>.
+#include <asm/termbits.h>
+#include <sys/ioctl.h>
+
+namespace roachlab::io {
+
+bool set_custom_baud(int fd, int baud) {
+  struct termios2 tio {};
+  if (ioctl(fd, TCGETS2, &tio) != 0)
+    return false;
+  tio.c_cflag &= ~static_cast<tcflag_t>(CBAUD);
+  tio.c_cflag |= BOTHER;
+  tio.c_ispeed = static_cast<speed_t>(baud);
+  tio.c_ospeed = static_cast<speed_t>(baud);
+  return ioctl(fd, TCSETS2, &tio) == 0;
+}
+
+}  // namespace roachlab::io
