@@ -16,3 +16,7 @@ add_test(NAME docs.topics_table_matches_code
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/docs_topics_check.sh" $<TARGET_FILE:roachlab>
           "${PROJECT_SOURCE_DIR}/docs/topics.md" "${ROACHLAB_QOS_FILE}")
 set_tests_properties(docs.topics_table_matches_code PROPERTIES LABELS "integration" TIMEOUT 60)
+
+roachlab_add_gtest(status_reporter_test SOURCES status_reporter_test.cpp LIBS roachlab_dds
+  LABELS integration TIMEOUT 60)
+target_compile_definitions(status_reporter_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
