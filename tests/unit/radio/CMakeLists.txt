@@ -1,0 +1,1 @@
+roachlab_add_gtest(command_gate_test SOURCES command_gate_test.cpp LIBS roachlab_radio LABELS unit)
