@@ -1,1 +1,11 @@
-# roachlab_sim: see the issue that builds this library (work in progress).
+# roachlab_sim: lockstep MuJoCo model of the VelociRoACH + its onboard firmware (no DDS, no clock).
+find_package(mujoco REQUIRED)
+
+add_library(roachlab_sim STATIC
+  src/firmware.cpp
+  src/mjcf.cpp
+  src/simulator.cpp
+  src/terrain.cpp)
+add_library(roachlab::sim ALIAS roachlab_sim)
+target_include_directories(roachlab_sim PUBLIC include PRIVATE src)
+target_link_libraries(roachlab_sim PRIVATE roachlab_warnings mujoco::mujoco)

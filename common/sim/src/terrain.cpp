@@ -1,0 +1,137 @@
+#include "roachlab/sim/terrain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace roachlab::sim {
+
+const char* terrain_name(Terrain t) {
+  switch (t) {
+    case Terrain::kCarpet:
+      return "carpet";
+    case Terrain::kStyrofoam:
+      return "styrofoam";
+    case Terrain::kGravel:
+      return "gravel";
+    case Terrain::kTurf:
+      return "turf";
+  }
+  return "unknown";
+}
+
+bool terrain_from_name(const std::string& name, Terrain* out) {
+  for (int i = 0; i < kTerrainCount; ++i) {
+    const auto t = static_cast<Terrain>(i);
+    if (name == terrain_name(t)) {
+      *out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+TerrainParams default_terrain_params(Terrain t) {
+  TerrainParams p;
+  switch (t) {
+    case Terrain::kCarpet:  // grippy, slightly compliant pile
+      p.friction = 1.0;
+      p.solref_timeconst = 0.005;
+      p.solref_dampratio = 1.0;
+      p.solimp_d0 = 0.9;
+      p.solimp_dwidth = 0.95;
+      p.solimp_width = 0.001;
+      break;
+    case Terrain::kStyrofoam:  // hard and slippery
+      p.friction = 0.35;
+      p.solref_timeconst = 0.003;
+      p.solref_dampratio = 1.0;
+      p.solimp_d0 = 0.95;
+      p.solimp_dwidth = 0.99;
+      p.solimp_width = 0.001;
+      break;
+    case Terrain::kGravel:  // bumpy height field, loose-ish
+      p.friction = 0.8;
+      p.solref_timeconst = 0.004;
+      p.solref_dampratio = 1.0;
+      p.solimp_d0 = 0.9;
+      p.solimp_dwidth = 0.95;
+      p.solimp_width = 0.001;
+      p.roughness = 0.011;
+      p.roughness_grid = 0.016;
+      break;
+    case Terrain::kTurf:  // soft, damped, the feet sink in
+      p.friction = 0.45;
+      p.solref_timeconst = 0.04;
+      p.solref_dampratio = 0.8;
+      p.solimp_d0 = 0.6;
+      p.solimp_dwidth = 0.9;
+      p.solimp_width = 0.006;
+      break;
+  }
+  return p;
+}
+
+ArenaConfig ArenaConfig::uniform(Terrain t, double size) {
+  ArenaConfig a;
+  a.nx = 1;
+  a.ny = 1;
+  a.cell_size = size;
+  a.cells = {t};
+  return a;
+}
+
+ArenaConfig ArenaConfig::patches(int nx, int ny, double cell_size, std::vector<Terrain> cells) {
+  ArenaConfig a;
+  a.nx = nx;
+  a.ny = ny;
+  a.cell_size = cell_size;
+  a.cells = std::move(cells);
+  a.validate();
+  return a;
+}
+
+void ArenaConfig::validate() const {
+  if (nx < 1 || ny < 1 || nx > 64 || ny > 64) {
+    throw std::invalid_argument("ArenaConfig: nx, ny must be in 1..64");
+  }
+  if (!(cell_size > 0.05) || !(cell_size < 100.0)) {
+    throw std::invalid_argument("ArenaConfig: cell_size must be in (0.05, 100) m");
+  }
+  if (cells.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
+    throw std::invalid_argument("ArenaConfig: cells must have nx*ny entries");
+  }
+  if (params.size() != static_cast<std::size_t>(kTerrainCount)) {
+    throw std::invalid_argument("ArenaConfig: params must have one entry per terrain");
+  }
+  for (const auto& p : params) {
+    if (!(p.friction > 0.0) || !(p.solref_timeconst > 0.0) || p.roughness < 0.0 ||
+        !(p.roughness_grid > 0.001) || p.variation < 0.0 || p.variation >= 1.0) {
+      throw std::invalid_argument("ArenaConfig: terrain parameter out of range");
+    }
+  }
+}
+
+int ArenaConfig::cell_index(double x, double y) const {
+  const double x0 = -0.5 * nx * cell_size;
+  const double y0 = -0.5 * ny * cell_size;
+  int ix = static_cast<int>(std::floor((x - x0) / cell_size));
+  int iy = static_cast<int>(std::floor((y - y0) / cell_size));
+  ix = std::clamp(ix, 0, nx - 1);
+  iy = std::clamp(iy, 0, ny - 1);
+  return iy * nx + ix;
+}
+
+void ArenaConfig::cell_center(int index, double* x, double* y) const {
+  const int ix = index % nx;
+  const int iy = index / nx;
+  *x = (-0.5 * nx + ix + 0.5) * cell_size;
+  *y = (-0.5 * ny + iy + 0.5) * cell_size;
+}
+
+Terrain ArenaConfig::terrain_at(double x, double y) const {
+  return cells[static_cast<std::size_t>(cell_index(x, y))];
+}
+
+}  // namespace roachlab::sim
