@@ -1,8 +1,11 @@
 // roachlab: the one command-line entry point for the lab's tools, `roachlab <verb> ...`, the way
 // `ros2 <verb>` works. Services are separate executables; verbs are tools a person runs.
+#include <chrono>
 #include <iostream>
 #include <string>
+#include <thread>
 
+#include "roachlab/core/time.hpp"
 #include "roachlab/dds/describe.hpp"
 #include "roachlab/dds/participant.hpp"
 #include "roachlab/runtime/service_app.hpp"
@@ -40,6 +43,61 @@ int qos(const roachlab::runtime::ServiceApp& app, const std::string& role) {
   return 0;
 }
 
+struct DriveOptions {
+  double left_hz = 5.0, right_hz = 5.0;
+  double rate_hz = 10.0;
+  double duration_s = 5.0;
+  int expiry_ms = 200;
+  int robot_id = 1;
+  int wait_ms = 5000;
+};
+
+// Publishes a constant MotorCommand at rate_hz (each with an expiry), then a stop command. A lab
+// tool for checking the radio link and gait by hand.
+int drive(roachlab::runtime::ServiceApp& app, const DriveOptions& o) {
+  roachlab::dds::Participant participant(app.participant_config());
+  auto writer = participant.create_writer(roachlab::dds::topics::kMotorCommand);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(o.wait_ms);
+  while (writer->matched() == 0 && std::chrono::steady_clock::now() < give_up &&
+         !app.stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (writer->matched() == 0) {
+    std::cerr << "roachlab drive: no radio_gateway is subscribed to "
+              << roachlab::dds::topics::kMotorCommand.name << " (waited " << o.wait_ms << " ms)\n";
+    return 3;
+  }
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / o.rate_hz));
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(o.duration_s));
+  roach::MotorCommand c;
+  c.robot_id(static_cast<std::uint16_t>(o.robot_id));
+  c.mode(roach::DRIVE_VELOCITY);
+  c.left_rate_hz(static_cast<float>(o.left_hz));
+  c.right_rate_hz(static_cast<float>(o.right_hz));
+  c.source(participant.name());
+  std::uint32_t seq = 0;
+  auto next = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < end && !app.stop_requested()) {
+    c.sequence_number(seq++);
+    c.issue_time_ns(roachlab::wall_now_ns());
+    c.expiry_time_ns(c.issue_time_ns() + static_cast<std::int64_t>(o.expiry_ms) * 1'000'000);
+    writer->write(c);
+    next += period;
+    app.sleep_until(next);
+  }
+  c.sequence_number(seq++);
+  c.mode(roach::DRIVE_STOP);
+  c.issue_time_ns(roachlab::wall_now_ns());
+  c.expiry_time_ns(c.issue_time_ns() + static_cast<std::int64_t>(o.expiry_ms) * 1'000'000);
+  writer->write(c);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the reliable stop arrive
+  std::cout << "sent " << seq << " commands\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,6 +115,31 @@ int main(int argc, char** argv) {
 
   auto* version_cmd = cli.add_subcommand("version", "Print the roachlab version");
 
+  DriveOptions drive_opts;
+  auto* drive_cmd = cli.add_subcommand(
+      "drive",
+      "Publish a constant leg-rate command for a while, then stop (checks the radio link)");
+  drive_cmd->add_option("--left", drive_opts.left_hz, "Left leg rate [rev/s]")
+      ->check(CLI::Range(-15.0, 15.0))
+      ->capture_default_str();
+  drive_cmd->add_option("--right", drive_opts.right_hz, "Right leg rate [rev/s]")
+      ->check(CLI::Range(-15.0, 15.0))
+      ->capture_default_str();
+  drive_cmd->add_option("--rate", drive_opts.rate_hz, "Command rate [Hz]")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
+  drive_cmd->add_option("--duration", drive_opts.duration_s, "How long to drive [s]")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  drive_cmd->add_option("--expiry-ms", drive_opts.expiry_ms, "Each command's expiry after issue")
+      ->check(CLI::Range(10, 2000))
+      ->capture_default_str();
+  drive_cmd->add_option("--robot-id", drive_opts.robot_id, "Robot radio address")
+      ->check(CLI::Range(0, 0xFFFE))
+      ->capture_default_str();
+  drive_cmd->add_option("--wait-ms", drive_opts.wait_ms, "Wait this long for a gateway")
+      ->capture_default_str();
+
   app.set_default_log_level("warn");
   if (auto rc = app.parse(argc, argv))
     return *rc;
@@ -65,6 +148,8 @@ int main(int argc, char** argv) {
       return topics(app, markdown);
     if (qos_cmd->parsed())
       return qos(app, role);
+    if (drive_cmd->parsed())
+      return drive(app, drive_opts);
     if (version_cmd->parsed()) {
       std::cout << "roachlab " << ROACHLAB_VERSION << "\n";
       return 0;

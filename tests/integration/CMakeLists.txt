@@ -20,3 +20,6 @@ set_tests_properties(docs.topics_table_matches_code PROPERTIES LABELS "integrati
 roachlab_add_gtest(status_reporter_test SOURCES status_reporter_test.cpp LIBS roachlab_dds
   LABELS integration TIMEOUT 60)
 target_compile_definitions(status_reporter_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+
+roachlab_add_gtest(twin_radio_test SOURCES twin_radio_test.cpp LIBS roachlab_twin roachlab_radio
+  LABELS integration TIMEOUT 120)

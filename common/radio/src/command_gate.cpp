@@ -83,6 +83,8 @@ Decision CommandGate::decide(std::int64_t wall_ns, std::int64_t mono_ns) const {
     return d;
   }
   d.action = Action::kDrive;
+  d.valid_until_mono_ns = std::min(latest_->received_mono_ns + config_.timeout_ns + 1,
+                                   mono_ns + (c.expiry_time_ns() - wall_ns));
   const bool velocity = c.mode() == roach::DRIVE_VELOCITY;
   const double limit = velocity ? config_.max_rate_hz : config_.max_pwm;
   const double l = velocity ? c.left_rate_hz() : c.left_pwm();

@@ -64,6 +64,7 @@ ServiceApp::ServiceApp(std::string service, std::string description)
   qos_file_ = default_qos_file();
   cli_.set_config("--config", "", "Read flags from a TOML/INI file (keys are flag names)");
   cli_.allow_config_extras(false);
+  cli_.fallthrough();  // `roachlab drive --domain 3` as well as `roachlab --domain 3 drive`
   cli_.add_option("--domain", domain_id_, "DDS domain id (env ROACHLAB_DOMAIN)")
       ->envname("ROACHLAB_DOMAIN")
       ->check(CLI::Range(0, 232))

@@ -51,6 +51,9 @@ TEST(CommandGate, ValidCommandDrives) {
   EXPECT_DOUBLE_EQ(d.right, 6.0);
   EXPECT_FALSE(d.clamped);
   EXPECT_EQ(d.sequence, 1u);
+  // Expiry (issue + 200 ms) comes before the 250 ms timeout: wake up at expiry.
+  EXPECT_EQ(d.valid_until_mono_ns, kMono0 + kMs + (200 - 3) * kMs);
+  EXPECT_EQ(gate.decide(kWall0 + 200 * kMs, kMono0 + 198 * kMs).action, Action::kFailsafe);
 }
 
 TEST(CommandGate, SilenceLongerThanTheTimeoutStopsTheLegs) {

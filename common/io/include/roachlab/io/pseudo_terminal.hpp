@@ -8,13 +8,15 @@
 #include <cstdint>
 #include <string>
 
+#include "roachlab/io/byte_stream.hpp"
+
 namespace roachlab::io {
 
-class PseudoTerminal {
+class PseudoTerminal : public ByteStream {
  public:
   // Creates the pair (raw mode) and, if link_path is not empty, a symlink to the slave.
   explicit PseudoTerminal(const std::string& link_path = "");
-  ~PseudoTerminal();
+  ~PseudoTerminal() override;
   PseudoTerminal(const PseudoTerminal&) = delete;
   PseudoTerminal& operator=(const PseudoTerminal&) = delete;
 
@@ -24,10 +26,10 @@ class PseudoTerminal {
   // Reads from the master side (what the gateway wrote), waiting up to `timeout`. Returns 0 on
   // timeout and also while no process has the slave open.
   std::size_t read_some(std::uint8_t* buffer, std::size_t capacity,
-                        std::chrono::milliseconds timeout);
+                        std::chrono::milliseconds timeout) override;
   // Writes to the master side (what the gateway will read). Bytes written while nobody has the
   // slave open are discarded, as a radio's bytes are lost when no host listens.
-  void write_all(const std::uint8_t* data, std::size_t size);
+  void write_all(const std::uint8_t* data, std::size_t size) override;
 
  private:
   int master_ = -1;

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "roachlab/io/byte_stream.hpp"
+
 namespace roachlab::io {
 
 class IoError : public std::runtime_error {
@@ -20,20 +22,20 @@ class IoError : public std::runtime_error {
 // for 115200 through the robot's clock), 115200, 230400 (the lab's USB basestation).
 bool is_supported_baud(int baud);
 
-class SerialPort {
+class SerialPort : public ByteStream {
  public:
   // Opens and configures the device; throws IoError naming the path and the reason.
   SerialPort(const std::string& path, int baud);
-  ~SerialPort();
+  ~SerialPort() override;
   SerialPort(const SerialPort&) = delete;
   SerialPort& operator=(const SerialPort&) = delete;
 
   // Reads what is available, waiting up to `timeout` for the first byte. Returns the number of
   // bytes read (0 on timeout). Throws IoError when the device is gone.
   std::size_t read_some(std::uint8_t* buffer, std::size_t capacity,
-                        std::chrono::milliseconds timeout);
+                        std::chrono::milliseconds timeout) override;
   // Writes every byte (waiting for the device as needed). Throws IoError when the device is gone.
-  void write_all(const std::uint8_t* data, std::size_t size);
+  void write_all(const std::uint8_t* data, std::size_t size) override;
   // Discards anything received but not yet read.
   void flush_input();
 

@@ -34,6 +34,9 @@ struct Decision {
   bool clamped = false;
   std::uint32_t sequence = 0;
   std::string reason;  // why a failsafe or stop, "" when driving
+  // kDrive only: the monotonic time at which this decision turns into a failsafe if nothing new
+  // arrives (the earlier of the timeout and the command's expiry). Wake up then.
+  std::int64_t valid_until_mono_ns = 0;
 };
 
 // Why a command was refused by offer().

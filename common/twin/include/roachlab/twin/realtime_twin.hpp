@@ -1,0 +1,79 @@
+// The simulator twin in real time: the MuJoCo robot, advanced with the wall clock, behind a
+// pseudo-terminal that behaves like the XBee on the host's USB port.
+//
+// Thread ownership: one loop thread owns the Simulator, the radio emulator and the
+// pseudo-terminal; it wakes every millisecond, runs the firmware ticks that are due, moves radio
+// bytes both ways, and publishes a ground-truth snapshot. Every public method is safe to call
+// from other threads (they read snapshots or post requests to the loop).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "roachlab/io/pseudo_terminal.hpp"
+#include "roachlab/sim/simulator.hpp"
+#include "roachlab/twin/robot_radio_emulator.hpp"
+#include "roachlab/twin/sim_robot_backend.hpp"
+
+namespace roachlab::twin {
+
+struct TwinConfig {
+  sim::SimConfig sim{};
+  RadioEmulatorConfig radio{};
+  std::string radio_link;  // symlink to the pty slave (e.g. /tmp/roachlab/radio0); "" = none
+  std::uint64_t seed = 1;
+  sim::StartState start{};
+};
+
+struct TwinSnapshot {
+  sim::GroundTruth truth;
+  std::int64_t ticks = 0;
+  RadioEmulatorStats radio;
+  std::int64_t overruns = 0;  // stalls longer than 250 ms: that much simulated time was skipped
+};
+
+class RealtimeTwin {
+ public:
+  explicit RealtimeTwin(TwinConfig config);
+  ~RealtimeTwin();
+  RealtimeTwin(const RealtimeTwin&) = delete;
+  RealtimeTwin& operator=(const RealtimeTwin&) = delete;
+
+  void start();
+  void stop();
+
+  // Path the gateway opens (the symlink if configured, else /dev/pts/N).
+  std::string radio_device() const;
+  TwinSnapshot snapshot() const;
+
+  // Resets the run (new seed, start pose) at the loop's next iteration.
+  void request_reset(std::uint64_t seed, const sim::StartState& start);
+
+  // Called on the loop thread after each millisecond with the fresh snapshot; keep it short.
+  void set_tick_observer(std::function<void(const TwinSnapshot&)> observer);
+
+ private:
+  void loop();
+
+  TwinConfig config_;
+  io::PseudoTerminal pty_;
+  std::unique_ptr<sim::Simulator> sim_;
+  std::unique_ptr<SimRobotBackend> backend_;
+  std::unique_ptr<RobotRadioEmulator> radio_;
+
+  mutable std::mutex mutex_;
+  TwinSnapshot snapshot_;
+  std::optional<std::pair<std::uint64_t, sim::StartState>> pending_reset_;
+  std::function<void(const TwinSnapshot&)> observer_;
+
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+}  // namespace roachlab::twin

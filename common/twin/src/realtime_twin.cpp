@@ -1,0 +1,120 @@
+#include "roachlab/twin/realtime_twin.hpp"
+
+#include <vector>
+
+namespace roachlab::twin {
+
+RealtimeTwin::RealtimeTwin(TwinConfig config)
+    : config_(std::move(config)),
+      pty_(config_.radio_link),
+      sim_(std::make_unique<sim::Simulator>(config_.sim)) {
+  sim_->reset(config_.seed, config_.start);
+  backend_ = std::make_unique<SimRobotBackend>(*sim_);
+  radio_ = std::make_unique<RobotRadioEmulator>(*backend_, config_.radio);
+  snapshot_.truth = sim_->ground_truth();
+}
+
+RealtimeTwin::~RealtimeTwin() {
+  stop();
+}
+
+void RealtimeTwin::start() {
+  if (running_.exchange(true))
+    return;
+  thread_ = std::thread([this] { loop(); });
+}
+
+void RealtimeTwin::stop() {
+  running_ = false;
+  if (thread_.joinable())
+    thread_.join();
+}
+
+std::string RealtimeTwin::radio_device() const {
+  return pty_.link_path().empty() ? pty_.slave_path() : pty_.link_path();
+}
+
+TwinSnapshot RealtimeTwin::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return snapshot_;
+}
+
+void RealtimeTwin::request_reset(std::uint64_t seed, const sim::StartState& start) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  pending_reset_ = std::make_pair(seed, start);
+}
+
+void RealtimeTwin::set_tick_observer(std::function<void(const TwinSnapshot&)> observer) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  observer_ = std::move(observer);
+}
+
+void RealtimeTwin::loop() {
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kTick = std::chrono::milliseconds(1);
+  constexpr std::int64_t kMaxCatchUpTicks = 250;
+  auto origin = Clock::now();
+  std::int64_t origin_ticks = sim_->ticks();
+  std::int64_t overruns = 0;
+  std::uint8_t buf[1024];
+  auto next = origin;
+  while (running_) {
+    std::optional<std::pair<std::uint64_t, sim::StartState>> reset;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reset.swap(pending_reset_);
+    }
+    if (reset) {
+      sim_->reset(reset->first, reset->second);
+      origin = Clock::now();
+      origin_ticks = sim_->ticks();
+      next = origin;
+    }
+    const auto now = Clock::now();
+    // Firmware ticks due by now. After a scheduling stall the loop catches up (the model runs
+    // ~40-90x real time); only a stall beyond kMaxCatchUp is dropped and counted as an overrun.
+    const std::int64_t due =
+        origin_ticks + std::chrono::duration_cast<std::chrono::milliseconds>(now - origin).count();
+    std::int64_t behind = due - sim_->ticks();
+    if (behind > kMaxCatchUpTicks) {
+      ++overruns;
+      origin_ticks -= behind - kMaxCatchUpTicks;
+      behind = kMaxCatchUpTicks;
+    }
+    if (behind > 0)
+      sim_->advance_ticks(behind);
+
+    // Radio: host bytes in (they act from the next tick), due replies out.
+    for (int reads = 0; reads < 8; ++reads) {
+      const std::size_t n = pty_.read_some(buf, sizeof(buf), std::chrono::milliseconds(0));
+      if (n == 0)
+        break;
+      radio_->receive(buf, n, now);
+    }
+    const auto out = radio_->take_due(now);
+    if (!out.empty())
+      pty_.write_all(out.data(), out.size());
+
+    std::function<void(const TwinSnapshot&)> observer;
+    TwinSnapshot snap;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      snapshot_.truth = sim_->ground_truth();
+      snapshot_.ticks = sim_->ticks();
+      snapshot_.radio = radio_->stats();
+      snapshot_.overruns = overruns;
+      observer = observer_;
+      if (observer)
+        snap = snapshot_;
+    }
+    if (observer)
+      observer(snap);
+
+    next += kTick;
+    if (next < Clock::now() - std::chrono::milliseconds(50))
+      next = Clock::now();
+    std::this_thread::sleep_until(next);
+  }
+}
+
+}  // namespace roachlab::twin

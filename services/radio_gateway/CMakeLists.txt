@@ -1,0 +1,2 @@
+add_executable(radio_gateway main.cpp gateway_node.cpp)
+target_link_libraries(radio_gateway PRIVATE roachlab_radio roachlab_runtime roachlab_warnings)

@@ -1,0 +1,69 @@
+// radio_gateway's adapter: MotorCommand (DDS) -> CommandGate -> RobotLink (serial device), and the
+// robot's telemetry replies -> RobotTelemetry (DDS), with link health in ServiceStatus.
+//
+// Threads: Fast DDS's listener thread only offers commands to the gate (under a mutex) and wakes
+// the link thread; the link thread (run()) owns the serial device and the RobotLink, and is the
+// only one that writes to the robot.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "roachlab/dds/participant.hpp"
+#include "roachlab/dds/status_reporter.hpp"
+#include "roachlab/io/serial_port.hpp"
+#include "roachlab/radio/command_gate.hpp"
+#include "roachlab/radio/robot_link.hpp"
+#include "roachlab/radio/telemetry_converter.hpp"
+#include "roachlab/runtime/service_app.hpp"
+
+namespace roachlab::gateway {
+
+struct GatewayConfig {
+  std::string device = "/dev/ttyUSB0";
+  int baud = 57600;
+  radio::LinkConfig link{};
+  radio::GateConfig gate{};
+  radio::TelemetryScales scales{};
+  std::chrono::milliseconds period{100};  // exchange period while no new command arrives
+  std::chrono::milliseconds reconnect_delay{1000};
+};
+
+class GatewayNode {
+ public:
+  GatewayNode(runtime::ServiceApp& app, dds::Participant& participant, GatewayConfig config);
+  // Runs until the app is stopped: connects, runs the start-up sequence, exchanges commands and
+  // telemetry, reconnects when the device vanishes, and stops the robot on the way out.
+  void run();
+
+ private:
+  void on_command(const roach::MotorCommand& command);
+  void on_event(const dds::Event& event);
+  bool connect_and_start(radio::RobotLink& link);
+  void control(radio::RobotLink& link);
+  void publish_telemetry(const radio::Reply& reply, std::chrono::steady_clock::time_point sent);
+  void update_link_counters(const radio::RobotLink& link);
+
+  runtime::ServiceApp& app_;
+  GatewayConfig config_;
+  dds::StatusReporter status_;
+  std::unique_ptr<dds::Writer<roach::RobotTelemetry>> telemetry_writer_;
+  std::unique_ptr<dds::Reader<roach::MotorCommand>> command_reader_;
+  radio::TelemetryConverter converter_;
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  radio::CommandGate gate_;   // guarded by mutex_
+  bool new_command_ = false;  // guarded by mutex_
+
+  std::atomic<std::uint64_t>& commands_received_;
+  std::atomic<std::uint64_t>& commands_rejected_;
+  std::atomic<std::uint64_t>& failsafe_entries_;
+  std::atomic<std::uint64_t>& telemetry_published_;
+  std::atomic<std::uint64_t>& reconnects_;
+  std::atomic<std::uint64_t>& clamped_;
+};
+
+}  // namespace roachlab::gateway

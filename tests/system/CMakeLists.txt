@@ -1,0 +1,7 @@
+# System tier: real service binaries against the simulator twin.
+roachlab_add_gtest(gateway_failsafe_test SOURCES gateway_failsafe_test.cpp
+  LIBS roachlab_twin roachlab_dds LABELS system TIMEOUT 120)
+target_compile_definitions(gateway_failsafe_test PRIVATE
+  RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" ROACHLAB_PATH="$<TARGET_FILE:roachlab>"
+  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+add_dependencies(gateway_failsafe_test radio_gateway roachlab)

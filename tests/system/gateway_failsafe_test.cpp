@@ -1,0 +1,92 @@
+// The radio_gateway binary against the simulator twin's emulated robot radio (a real
+// pseudo-terminal), commanded over DDS by the `roachlab drive` binary:
+//  * telemetry from the simulated robot comes out as RobotTelemetry, consistent with the sim;
+//  * killing the commanding process (SIGKILL, no goodbye) stops the robot's legs within 300 ms.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "process.hpp"
+#include "roachlab/dds/participant.hpp"
+#include "roachlab/twin/realtime_twin.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using roachlab::test::ChildProcess;
+
+constexpr int kDomain = 126;
+
+TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 3;
+  cfg.radio_link = "/tmp/roachlab_failsafe_test_" + std::to_string(getpid()) + "/radio0";
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+
+  // Telemetry as another service would see it.
+  roachlab::dds::ParticipantConfig pcfg;
+  pcfg.service = "failsafe_test";
+  pcfg.host = "test";
+  pcfg.domain_id = kDomain;
+  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
+  pcfg.transport = "loopback";
+  roachlab::dds::Participant participant(pcfg);
+  std::atomic<int> telemetry{0};
+  std::atomic<double> last_rate{0.0};
+  auto reader = participant.create_reader(
+      roachlab::dds::topics::kRobotTelemetry,
+      [&](const roach::RobotTelemetry& t, const roachlab::dds::SampleMeta&) {
+        ++telemetry;
+        last_rate = t.crank_rate_left_rad_s();
+      });
+
+  const std::vector<std::string> common = {
+      "--transport",          "loopback",    "--domain", std::to_string(kDomain), "--qos-file",
+      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"};
+  std::vector<std::string> gw = {RADIO_GATEWAY_PATH, "--device", twin.radio_device()};
+  gw.insert(gw.end(), common.begin(), common.end());
+  ChildProcess gateway(gw);
+  std::vector<std::string> dr = {ROACHLAB_PATH, "drive",      "--left", "6",         "--right",
+                                 "6",           "--duration", "60",     "--wait-ms", "15000"};
+  dr.insert(dr.end(), common.begin(), common.end());
+  ChildProcess commander(dr);
+
+  // Wait until the legs turn at close to 6 rev/s (~38 rad/s).
+  const auto give_up = Clock::now() + 20s;
+  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 25.0) {
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_GE(twin.snapshot().truth.crank_rate[0], 25.0) << "robot never started walking";
+  std::this_thread::sleep_for(1500ms);  // steady walking
+  EXPECT_GE(telemetry.load(), 10) << "no RobotTelemetry from the gateway";
+  EXPECT_GT(last_rate.load(), 20.0) << "telemetry crank rate does not match the simulated robot";
+
+  const auto killed = Clock::now();
+  commander.kill(SIGKILL);
+  Clock::time_point stopped{};
+  while (Clock::now() - killed < 2s) {
+    const auto truth = twin.snapshot().truth;
+    if (std::abs(truth.crank_rate[0]) < 3.0 && std::abs(truth.crank_rate[1]) < 3.0) {
+      stopped = Clock::now();
+      break;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_NE(stopped, Clock::time_point{}) << "legs still turning 2 s after the commander died";
+  const double ms = std::chrono::duration<double, std::milli>(stopped - killed).count();
+  std::printf("legs stopped %.0f ms after the commander was killed\n", ms);
+  EXPECT_LE(ms, 300.0);
+
+  gateway.kill(SIGTERM);
+  EXPECT_EQ(gateway.wait(5s), 0) << "gateway did not exit cleanly on SIGTERM";
+  twin.stop();
+}
+
+}  // namespace
