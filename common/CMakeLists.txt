@@ -5,6 +5,7 @@ add_subdirectory(core)      # roachlab_core: time, logging sink
 add_subdirectory(dds)       # roachlab_dds: participant, QoS profiles, typed endpoints, topics
 add_subdirectory(io)        # roachlab_io: serial ports, pseudo-terminals, UDP sockets
 add_subdirectory(protocol)  # roachlab_protocol: XBee API frames, robot payloads, NatNet
+add_subdirectory(state)     # roachlab_state: the 24-value robot state and its assembly
 add_subdirectory(mocap)     # roachlab_mocap: NatNet frames -> RigidBodyPose (mocap service logic)
 add_subdirectory(radio)     # roachlab_radio: radio gateway logic (failsafe, link, telemetry)
 add_subdirectory(sim)       # roachlab_sim: MuJoCo VelociRoACH + firmware, lockstep
