@@ -1,4 +1,5 @@
 # Executables: services (thin main.cpp + adapter) and the roachlab command-line entry point.
 add_subdirectory(runtime)   # roachlab_runtime: flags, config file, signals for service mains
 add_subdirectory(radio_gateway)  # MotorCommand -> XBee radio -> RobotTelemetry
+add_subdirectory(mocap)     # OptiTrack NatNet -> RigidBodyPose
 add_subdirectory(roachlab)  # the `roachlab <verb>` entry point

@@ -5,3 +5,9 @@ target_compile_definitions(gateway_failsafe_test PRIVATE
   RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" ROACHLAB_PATH="$<TARGET_FILE:roachlab>"
   ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
 add_dependencies(gateway_failsafe_test radio_gateway roachlab)
+
+roachlab_add_gtest(mocap_test SOURCES mocap_test.cpp LIBS roachlab_twin roachlab_dds
+  LABELS system TIMEOUT 120)
+target_compile_definitions(mocap_test PRIVATE MOCAP_PATH="$<TARGET_FILE:mocap>"
+  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+add_dependencies(mocap_test mocap)

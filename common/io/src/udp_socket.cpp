@@ -8,8 +8,6 @@
 #include <cerrno>
 #include <cstring>
 
-#include "roachlab/io/serial_port.hpp"  // IoError
-
 namespace roachlab::io {
 namespace {
 

@@ -11,6 +11,8 @@ RealtimeTwin::RealtimeTwin(TwinConfig config)
   sim_->reset(config_.seed, config_.start);
   backend_ = std::make_unique<SimRobotBackend>(*sim_);
   radio_ = std::make_unique<RobotRadioEmulator>(*backend_, config_.radio);
+  if (config_.natnet)
+    natnet_ = std::make_unique<NatnetServer>(*config_.natnet);
   snapshot_.truth = sim_->ground_truth();
 }
 
@@ -95,11 +97,19 @@ void RealtimeTwin::loop() {
     if (!out.empty())
       pty_.write_all(out.data(), out.size());
 
+    const sim::GroundTruth truth = sim_->ground_truth();
+    if (natnet_) {
+      natnet_->poll(now);
+      natnet_->maybe_send_frame(truth, now);
+    }
+
     std::function<void(const TwinSnapshot&)> observer;
     TwinSnapshot snap;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      snapshot_.truth = sim_->ground_truth();
+      snapshot_.truth = truth;
+      if (natnet_)
+        snapshot_.natnet = natnet_->stats();
       snapshot_.ticks = sim_->ticks();
       snapshot_.radio = radio_->stats();
       snapshot_.overruns = overruns;

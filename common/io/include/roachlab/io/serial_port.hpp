@@ -10,13 +10,9 @@
 #include <string>
 
 #include "roachlab/io/byte_stream.hpp"
+#include "roachlab/io/io_error.hpp"
 
 namespace roachlab::io {
-
-class IoError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Baud rates the VelociRoACH radio link uses: 57600 (XBee default), 111111 (an XBee configured
 // for 115200 through the robot's clock), 115200, 230400 (the lab's USB basestation).

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string>
 
+#include "roachlab/io/io_error.hpp"
+
 namespace roachlab::io {
 
 struct Endpoint {

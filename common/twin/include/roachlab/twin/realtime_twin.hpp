@@ -1,5 +1,6 @@
 // The simulator twin in real time: the MuJoCo robot, advanced with the wall clock, behind a
-// pseudo-terminal that behaves like the XBee on the host's USB port.
+// pseudo-terminal that behaves like the XBee on the host's USB port, and optionally a NatNet
+// server that behaves like Motive.
 //
 // Thread ownership: one loop thread owns the Simulator, the radio emulator and the
 // pseudo-terminal; it wakes every millisecond, runs the firmware ticks that are due, moves radio
@@ -18,6 +19,7 @@
 
 #include "roachlab/io/pseudo_terminal.hpp"
 #include "roachlab/sim/simulator.hpp"
+#include "roachlab/twin/natnet_server.hpp"
 #include "roachlab/twin/robot_radio_emulator.hpp"
 #include "roachlab/twin/sim_robot_backend.hpp"
 
@@ -29,12 +31,14 @@ struct TwinConfig {
   std::string radio_link;  // symlink to the pty slave (e.g. /tmp/roachlab/radio0); "" = none
   std::uint64_t seed = 1;
   sim::StartState start{};
+  std::optional<NatnetServerConfig> natnet;  // the OptiTrack emulation, off when empty
 };
 
 struct TwinSnapshot {
   sim::GroundTruth truth;
   std::int64_t ticks = 0;
   RadioEmulatorStats radio;
+  NatnetServerStats natnet;
   std::int64_t overruns = 0;  // stalls longer than 250 ms: that much simulated time was skipped
 };
 
@@ -48,6 +52,8 @@ class RealtimeTwin {
   void start();
   void stop();
 
+  // Port of the NatNet command socket (0 without the emulation).
+  std::uint16_t natnet_command_port() const { return natnet_ ? natnet_->command_port() : 0; }
   // Path the gateway opens (the symlink if configured, else /dev/pts/N).
   std::string radio_device() const;
   TwinSnapshot snapshot() const;
@@ -66,6 +72,7 @@ class RealtimeTwin {
   std::unique_ptr<sim::Simulator> sim_;
   std::unique_ptr<SimRobotBackend> backend_;
   std::unique_ptr<RobotRadioEmulator> radio_;
+  std::unique_ptr<NatnetServer> natnet_;
 
   mutable std::mutex mutex_;
   TwinSnapshot snapshot_;

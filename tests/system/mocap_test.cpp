@@ -1,0 +1,129 @@
+// The mocap binary against the simulator twin's NatNet server (Motive on the wire, unicast on
+// loopback) with 10% of the frames cut short and 5% reporting the body untracked: the service
+// keeps running, publishes every good frame as a RigidBodyPose in the world frame matching the
+// simulated robot, and its counters match what the server injected.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "process.hpp"
+#include "roachlab/dds/participant.hpp"
+#include "roachlab/twin/realtime_twin.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using roachlab::test::ChildProcess;
+constexpr int kDomain = 127;
+
+std::uint64_t counter(const roach::ServiceStatus& s, const std::string& name) {
+  for (const auto& c : s.counters()) {
+    if (c.name() == name)
+      return c.value();
+  }
+  ADD_FAILURE() << "no counter " << name;
+  return 0;
+}
+
+TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 5;
+  cfg.start = {0.3, -0.2, 0.7};
+  roachlab::twin::NatnetServerConfig natnet;
+  natnet.command_port = 0;  // any free port
+  natnet.corrupt_rate = 0.10;
+  natnet.dropout_rate = 0.05;
+  natnet.body_id = 3;
+  natnet.body_name = "roach3";
+  cfg.natnet = natnet;
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+
+  roachlab::dds::ParticipantConfig pcfg;
+  pcfg.service = "mocap_test";
+  pcfg.host = "test";
+  pcfg.domain_id = kDomain;
+  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
+  pcfg.transport = "loopback";
+  roachlab::dds::Participant participant(pcfg);
+  std::mutex m;
+  std::vector<roach::RigidBodyPose> poses;
+  std::vector<roach::ServiceStatus> statuses;
+  auto pose_reader = participant.create_reader(
+      roachlab::dds::topics::kRigidBodyPose,
+      [&](const roach::RigidBodyPose& p, const roachlab::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(m);
+        poses.push_back(p);
+      });
+  auto status_reader = participant.create_reader(
+      roachlab::dds::topics::kServiceStatus,
+      [&](const roach::ServiceStatus& s, const roachlab::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(m);
+        if (std::string(s.service()).rfind("mocap@", 0) == 0)
+          statuses.push_back(s);
+      });
+
+  ChildProcess mocap({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
+                      std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1",
+                      "--transport", "loopback", "--domain", std::to_string(kDomain), "--qos-file",
+                      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"});
+  std::this_thread::sleep_for(4s);
+  twin.stop();                          // the stream ends; the server's counts are now final
+  std::this_thread::sleep_for(2500ms);  // the mocap publishes its counters once a second
+  const auto sent = twin.snapshot().natnet;
+  ASSERT_TRUE(mocap.running()) << "mocap died on bad input";
+  mocap.kill(SIGTERM);
+  EXPECT_EQ(mocap.wait(5s), 0);
+
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_GT(sent.frames_sent, 300u);  // ~3.5 s at 120 Hz
+  ASSERT_FALSE(statuses.empty());
+  const auto& st = statuses.back();
+  std::printf("mocap last error: %s\n", std::string(st.last_error()).c_str());
+  const std::uint64_t good = sent.frames_sent - sent.frames_corrupted;
+  EXPECT_GT(sent.frames_corrupted, 10u);
+  EXPECT_EQ(counter(st, "malformed_packets"), sent.frames_corrupted);
+  // The first frames may arrive before the client knows the stream version (SERVERINFO is in
+  // flight); every frame after that is converted.
+  EXPECT_LE(good - counter(st, "frames"), 3u);
+  EXPECT_EQ(counter(st, "poses_published"), counter(st, "frames"));
+  EXPECT_LE(sent.frames_untracked - counter(st, "invalid_bodies"), 1u);
+  EXPECT_GE(poses.size(), counter(st, "poses_published") * 95 / 100);  // best effort on loopback
+
+  // Valid poses are the simulated robot's, in the Z-up world frame. The idle robot drifts a few
+  // hundredths of a radian over the run, so the tight check is on the newest poses.
+  const auto truth = twin.snapshot().truth;
+  int valid = 0, invalid = 0;
+  const std::size_t newest = poses.size() > 20 ? poses.size() - 20 : 0;
+  std::size_t index = 0;
+  for (const auto& p : poses) {
+    EXPECT_EQ(p.body_id(), 3);
+    EXPECT_EQ(p.name(), "roach3");
+    if (!p.tracking_valid()) {
+      ++invalid;
+      ++index;
+      continue;
+    }
+    ++valid;
+    const bool recent = index++ >= newest;
+    const double tol = recent ? 0.002 : 0.02;
+    EXPECT_NEAR(p.position_m().x(), truth.position[0], tol);
+    EXPECT_NEAR(p.position_m().y(), truth.position[1], tol);
+    EXPECT_NEAR(p.position_m().z(), truth.position[2], tol);
+    const double yaw = std::atan2(
+        2 * (p.orientation().w() * p.orientation().z() + p.orientation().x() * p.orientation().y()),
+        1 - 2 * (p.orientation().y() * p.orientation().y() +
+                 p.orientation().z() * p.orientation().z()));
+    EXPECT_NEAR(yaw, truth.yaw, recent ? 0.005 : 0.1);
+    EXPECT_NEAR(p.system_latency_s(), 0.0056, 1e-4);
+  }
+  EXPECT_GT(valid, 250);
+  EXPECT_GT(invalid, 3);
+}
+
+}  // namespace
