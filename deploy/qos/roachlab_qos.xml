@@ -312,5 +312,27 @@
         <deadline><period><sec>2</sec><nanosec>500000000</nanosec></period></deadline>
       </qos>
     </data_reader>
+
+    <!-- ================================================================ sim_control -->
+    <!-- SimControl, tools -> sim: reset requests. Reliable so none is lost; volatile so a
+         restarted simulator does not replay an old reset. -->
+    <data_writer profile_name="sim_control.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="sim_control.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

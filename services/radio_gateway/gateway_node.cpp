@@ -191,29 +191,23 @@ void GatewayNode::control(radio::RobotLink& link) {
         if (!in_failsafe) {
           ++failsafe_entries_;
           in_failsafe = true;
-          if (!motors_on) {
-            link.start_motors();
-            motors_on = true;
-          }
           // Zero velocity, then ZERO_POS: it clears the PID's position error, so the legs stop
           // where they are instead of running on to catch up the lagging reference (in the
-          // simulator ~25 ms instead of up to ~250 ms at 6 rev/s).
+          // simulator ~25 ms instead of up to ~250 ms at 6 rev/s). Motors that are off stay off.
           reply = link.set_velocity(0, 0);
           if (reply)
             publish_telemetry(*reply, link.last_write());
           reply.reset();
-          if (const auto before = link.zero_position()) {
-            converter_.on_zeroed(before->left, before->right);
+          if (motors_on) {
+            if (const auto before = link.zero_position()) {
+              converter_.on_zeroed(before->left, before->right);
+            }
           }
           last_exchange = link.last_write();
           log::warn("failsafe: ", d.reason, ": legs stopped");
           status_.set_state(roach::SERVICE_FAILSAFE, d.reason);
         }
         if (now - last_exchange >= config_.period) {
-          if (!motors_on) {
-            link.start_motors();
-            motors_on = true;
-          }
           reply = link.set_velocity(0, 0);
           last_exchange = link.last_write();
         }

@@ -11,3 +11,10 @@ roachlab_add_gtest(mocap_test SOURCES mocap_test.cpp LIBS roachlab_twin roachlab
 target_compile_definitions(mocap_test PRIVATE MOCAP_PATH="$<TARGET_FILE:mocap>"
   ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
 add_dependencies(mocap_test mocap)
+
+roachlab_add_gtest(sim_stack_test SOURCES sim_stack_test.cpp LIBS roachlab_dds
+  LABELS system TIMEOUT 120)
+target_compile_definitions(sim_stack_test PRIVATE SIM_PATH="$<TARGET_FILE:sim>"
+  RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" MOCAP_PATH="$<TARGET_FILE:mocap>"
+  ROACHLAB_PATH="$<TARGET_FILE:roachlab>" ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+add_dependencies(sim_stack_test sim radio_gateway mocap roachlab)

@@ -63,6 +63,13 @@ Decision CommandGate::decide(std::int64_t wall_ns, std::int64_t mono_ns) const {
   }
   const auto& c = latest_->command;
   d.sequence = c.sequence_number();
+  if (c.mode() == roach::DRIVE_STOP) {
+    // Stopped is already the safe state: a stop never expires into anything else.
+    d.action = Action::kStop;
+    d.mode = roach::DRIVE_STOP;
+    d.reason = "planner commanded stop";
+    return d;
+  }
   const std::int64_t silence = mono_ns - latest_->received_mono_ns;
   if (silence > config_.timeout_ns) {
     d.reason = "no valid command for " + std::to_string(silence / 1'000'000) + " ms";
@@ -77,11 +84,6 @@ Decision CommandGate::decide(std::int64_t wall_ns, std::int64_t mono_ns) const {
     return d;
   }
   d.mode = c.mode();
-  if (c.mode() == roach::DRIVE_STOP) {
-    d.action = Action::kStop;
-    d.reason = "planner commanded stop";
-    return d;
-  }
   d.action = Action::kDrive;
   d.valid_until_mono_ns = std::min(latest_->received_mono_ns + config_.timeout_ns + 1,
                                    mono_ns + (c.expiry_time_ns() - wall_ns));

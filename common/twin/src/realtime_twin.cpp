@@ -41,9 +41,10 @@ TwinSnapshot RealtimeTwin::snapshot() const {
   return snapshot_;
 }
 
-void RealtimeTwin::request_reset(std::uint64_t seed, const sim::StartState& start) {
+void RealtimeTwin::request_reset(std::uint64_t seed, const sim::StartState& start,
+                                 std::uint32_t run) {
   std::lock_guard<std::mutex> lock(mutex_);
-  pending_reset_ = std::make_pair(seed, start);
+  pending_reset_ = Reset{seed, start, run};
 }
 
 void RealtimeTwin::set_tick_observer(std::function<void(const TwinSnapshot&)> observer) {
@@ -61,13 +62,16 @@ void RealtimeTwin::loop() {
   std::uint8_t buf[1024];
   auto next = origin;
   while (running_) {
-    std::optional<std::pair<std::uint64_t, sim::StartState>> reset;
+    std::optional<Reset> reset;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       reset.swap(pending_reset_);
+      if (reset)
+        snapshot_.run = reset->run;
     }
     if (reset) {
-      sim_->reset(reset->first, reset->second);
+      sim_->reset(reset->seed, reset->start);
+      backend_->stop_motors();  // a new run starts at rest, as after power-up
       origin = Clock::now();
       origin_ticks = sim_->ticks();
       next = origin;

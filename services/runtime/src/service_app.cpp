@@ -1,13 +1,15 @@
 #include "roachlab/runtime/service_app.hpp"
 
-#include <pthread.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <iostream>
+#include <stdexcept>
 
 #include "roachlab/core/log.hpp"
 
@@ -28,12 +30,15 @@ std::string local_host_name() {
 }
 
 namespace {
-sigset_t stop_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  return set;
+// Signals are turned into bytes on a pipe by an async-signal-safe handler, and a dedicated thread
+// reads the pipe. This works whichever thread the kernel delivers the signal to (libraries may
+// start threads before main() that do not inherit any signal mask).
+int g_signal_pipe[2] = {-1, -1};
+
+extern "C" void on_stop_signal(int sig) {
+  const unsigned char byte = static_cast<unsigned char>(sig);
+  const ssize_t ignored = write(g_signal_pipe[1], &byte, 1);
+  (void)ignored;
 }
 
 void install_stderr_sink(const std::string& who) {
@@ -56,8 +61,15 @@ void install_stderr_sink(const std::string& who) {
 
 ServiceApp::ServiceApp(std::string service, std::string description)
     : service_(std::move(service)), cli_(std::move(description), service_) {
-  sigset_t set = stop_signals();
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  if (g_signal_pipe[0] < 0 && pipe2(g_signal_pipe, O_CLOEXEC) != 0) {
+    throw std::runtime_error("cannot create the signal pipe");
+  }
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
   signal_thread_ = std::thread([this] { signal_loop(); });
 
   host_ = local_host_name();
@@ -88,18 +100,20 @@ ServiceApp::ServiceApp(std::string service, std::string description)
 ServiceApp::~ServiceApp() {
   exiting_ = true;
   if (signal_thread_.joinable()) {
-    pthread_kill(signal_thread_.native_handle(), SIGTERM);
+    const unsigned char wake = 0;
+    const ssize_t ignored = write(g_signal_pipe[1], &wake, 1);
+    (void)ignored;
     signal_thread_.join();
   }
 }
 
 void ServiceApp::signal_loop() {
-  sigset_t set = stop_signals();
   while (true) {
-    int sig = 0;
-    if (sigwait(&set, &sig) != 0)
+    unsigned char sig = 0;
+    const ssize_t n = read(g_signal_pipe[0], &sig, 1);
+    if (n < 0 && errno == EINTR)
       continue;
-    if (exiting_)
+    if (n <= 0 || exiting_)
       return;
     log::info("received ", sig == SIGINT ? "SIGINT" : "SIGTERM", ", stopping");
     request_stop();

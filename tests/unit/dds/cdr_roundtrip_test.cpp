@@ -225,6 +225,42 @@ TEST(CdrRoundTrip, ServiceStatus) {
   EXPECT_NE(key_of(s), key_of(other));
 }
 
+TEST(CdrRoundTrip, SimGroundTruthAndSimControl) {
+  roach::SimGroundTruth g;
+  g.robot_id(1);
+  g.run(4);
+  g.sim_time_s(12.345);
+  g.position_m(vec(0.5, -0.25, 0.03));
+  roach::Quaternion q;
+  q.x(0.1);
+  q.y(0.2);
+  q.z(0.3);
+  q.w(0.927);
+  g.orientation(q);
+  g.velocity_m_s(vec(0.2, 0.01, 0.0));
+  g.angular_velocity_rad_s(vec(0.0, 0.1, 1.2));
+  g.crank_angle_left_rad(300.5);
+  g.crank_angle_right_rad(299.0);
+  g.crank_rate_left_rad_s(37.7);
+  g.crank_rate_right_rad_s(36.1);
+  g.battery_v(3.95f);
+  g.terrain("styrofoam");
+  g.stamp_ns(77);
+  EXPECT_EQ(roundtrip(g), g);
+
+  roach::SimControl c;
+  c.robot_id(1);
+  c.request_id(9);
+  c.seed(0xFFFFFFFFFFULL);
+  c.random_start(false);
+  roach::Pose2 p;
+  p.x(0.1);
+  p.y(-0.2);
+  p.yaw(3.0);
+  c.start(p);
+  EXPECT_EQ(roundtrip(c), c);
+}
+
 template <class T>
 std::string registered_name() {
   typename roachlab::dds::PubSubTypeOf<T>::type type;
@@ -242,6 +278,8 @@ TEST(Topics, TableMatchesTheGeneratedTypesAndRoles) {
   EXPECT_EQ(all[5].type, registered_name<roach::PathSpec>());
   EXPECT_EQ(all[6].type, registered_name<roach::PlannerStatus>());
   EXPECT_EQ(all[7].type, registered_name<roach::ServiceStatus>());
+  EXPECT_EQ(all[8].type, registered_name<roach::SimGroundTruth>());
+  EXPECT_EQ(all[9].type, registered_name<roach::SimControl>());
   EXPECT_EQ(all[0].name, tp::kMotorCommand.name);
   for (const auto& t : all) {
     bool role_declared = false;

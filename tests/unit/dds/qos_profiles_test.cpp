@@ -88,7 +88,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Expected{"terrain_features", RE, VOL, 1, 300, -1, AUTO, -1},
                       Expected{"latched_config", RE, TL, 1, -1, -1, AUTO, -1},
                       Expected{"planner_status", BE, VOL, 1, 250, -1, AUTO, -1},
-                      Expected{"service_status", RE, TL, 1, 2500, -1, AUTO, -1}),
+                      Expected{"service_status", RE, TL, 1, 2500, -1, AUTO, -1},
+                      Expected{"sim_control", RE, VOL, 4, -1, -1, AUTO, -1}),
     [](const auto& param_info) { return std::string(param_info.param.role); });
 
 TEST(QosProfilesAll, EveryDeclaredRoleExistsInTheFile) {

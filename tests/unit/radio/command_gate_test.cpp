@@ -144,10 +144,12 @@ TEST(CommandGate, SetpointsAreClampedToTheConfiguredLimits) {
   EXPECT_NEAR(d.right, 0.2, 1e-6);
 }
 
-TEST(CommandGate, StopModeStopsTheMotors) {
+TEST(CommandGate, StopModeStopsTheMotorsAndStaysStopped) {
   CommandGate gate;
   gate.offer(command(1, kWall0, 5, 5, roach::DRIVE_STOP), kWall0, kMono0);
   EXPECT_EQ(gate.decide(kWall0, kMono0).action, Action::kStop);
+  // Neither expiry nor silence turns a stop into anything else.
+  EXPECT_EQ(gate.decide(kWall0 + 5000 * kMs, kMono0 + 5000 * kMs).action, Action::kStop);
 }
 
 }  // namespace

@@ -27,6 +27,8 @@ ROACHLAB_DDS_PUBSUB(TerrainFeatures);
 ROACHLAB_DDS_PUBSUB(PathSpec);
 ROACHLAB_DDS_PUBSUB(PlannerStatus);
 ROACHLAB_DDS_PUBSUB(ServiceStatus);
+ROACHLAB_DDS_PUBSUB(SimGroundTruth);
+ROACHLAB_DDS_PUBSUB(SimControl);
 #undef ROACHLAB_DDS_PUBSUB
 
 // A topic: name on the wire, IDL type, and the QoS role whose <role>.writer / <role>.reader
@@ -51,6 +53,9 @@ inline constexpr Topic<roach::PlannerStatus> kPlannerStatus{"roach/planner_statu
                                                             "planner_status"};
 inline constexpr Topic<roach::ServiceStatus> kServiceStatus{"roach/service_status",
                                                             "service_status"};
+inline constexpr Topic<roach::SimGroundTruth> kSimGroundTruth{"roach/sim/ground_truth",
+                                                              "sensor_pose"};
+inline constexpr Topic<roach::SimControl> kSimControl{"roach/sim/control", "sim_control"};
 }  // namespace topics
 
 // Every topic, for tools that list or echo them (`roachlab topics`, the monitor).
@@ -59,7 +64,7 @@ struct TopicInfo {
   std::string_view type;  // registered DDS type name
   std::string_view role;
 };
-inline constexpr std::array<TopicInfo, 8> kAllTopics{{
+inline constexpr std::array<TopicInfo, 10> kAllTopics{{
     {topics::kMotorCommand.name, "roach::MotorCommand", topics::kMotorCommand.role},
     {topics::kRobotTelemetry.name, "roach::RobotTelemetry", topics::kRobotTelemetry.role},
     {topics::kRigidBodyPose.name, "roach::RigidBodyPose", topics::kRigidBodyPose.role},
@@ -68,12 +73,14 @@ inline constexpr std::array<TopicInfo, 8> kAllTopics{{
     {topics::kPathSpec.name, "roach::PathSpec", topics::kPathSpec.role},
     {topics::kPlannerStatus.name, "roach::PlannerStatus", topics::kPlannerStatus.role},
     {topics::kServiceStatus.name, "roach::ServiceStatus", topics::kServiceStatus.role},
+    {topics::kSimGroundTruth.name, "roach::SimGroundTruth", topics::kSimGroundTruth.role},
+    {topics::kSimControl.name, "roach::SimControl", topics::kSimControl.role},
 }};
 
 // Every QoS role the XML file must define (a .writer and a .reader profile each).
-inline constexpr std::array<std::string_view, 8> kQosRoles{
-    "control_command",  "sensor_pose",    "sensor_telemetry", "camera_image",
-    "terrain_features", "latched_config", "planner_status",   "service_status"};
+inline constexpr std::array<std::string_view, 9> kQosRoles{
+    "control_command", "sensor_pose",    "sensor_telemetry", "camera_image", "terrain_features",
+    "latched_config",  "planner_status", "service_status",   "sim_control"};
 
 // Participant profiles: participant.<transport>.
 inline constexpr std::array<std::string_view, 4> kTransports{"default", "udp", "loopback", "shm"};

@@ -37,6 +37,7 @@ struct TwinConfig {
 struct TwinSnapshot {
   sim::GroundTruth truth;
   std::int64_t ticks = 0;
+  std::uint32_t run = 0;  // the request id of the last reset (0: the initial run)
   RadioEmulatorStats radio;
   NatnetServerStats natnet;
   std::int64_t overruns = 0;  // stalls longer than 250 ms: that much simulated time was skipped
@@ -57,9 +58,10 @@ class RealtimeTwin {
   // Path the gateway opens (the symlink if configured, else /dev/pts/N).
   std::string radio_device() const;
   TwinSnapshot snapshot() const;
+  const TwinConfig& config() const { return config_; }
 
   // Resets the run (new seed, start pose) at the loop's next iteration.
-  void request_reset(std::uint64_t seed, const sim::StartState& start);
+  void request_reset(std::uint64_t seed, const sim::StartState& start, std::uint32_t run = 0);
 
   // Called on the loop thread after each millisecond with the fresh snapshot; keep it short.
   void set_tick_observer(std::function<void(const TwinSnapshot&)> observer);
@@ -76,7 +78,12 @@ class RealtimeTwin {
 
   mutable std::mutex mutex_;
   TwinSnapshot snapshot_;
-  std::optional<std::pair<std::uint64_t, sim::StartState>> pending_reset_;
+  struct Reset {
+    std::uint64_t seed;
+    sim::StartState start;
+    std::uint32_t run;
+  };
+  std::optional<Reset> pending_reset_;
   std::function<void(const TwinSnapshot&)> observer_;
 
   std::atomic<bool> running_{false};

@@ -30,8 +30,8 @@ std::string local_host_name();
 
 class ServiceApp {
  public:
-  // Blocks SIGINT/SIGTERM in the calling thread (so every thread started later inherits the
-  // mask) and starts the signal thread. Construct it first thing in main().
+  // Installs the SIGINT/SIGTERM handlers and starts the thread that turns them into a stop
+  // request. Construct one per process, first thing in main().
   ServiceApp(std::string service, std::string description);
   ~ServiceApp();
   ServiceApp(const ServiceApp&) = delete;
