@@ -2,6 +2,8 @@
 // `ros2 <verb>` works. Services are separate executables; verbs are tools a person runs.
 #include <chrono>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -98,6 +100,63 @@ int drive(roachlab::runtime::ServiceApp& app, const DriveOptions& o) {
   return 0;
 }
 
+const char* state_name(roach::ServiceState s) {
+  switch (s) {
+    case roach::SERVICE_STARTING:
+      return "starting";
+    case roach::SERVICE_RUNNING:
+      return "running";
+    case roach::SERVICE_DEGRADED:
+      return "degraded";
+    case roach::SERVICE_FAILSAFE:
+      return "failsafe";
+    case roach::SERVICE_STOPPING:
+      return "stopping";
+    case roach::SERVICE_ERROR:
+      return "error";
+  }
+  return "?";
+}
+
+// Collects every service's latched ServiceStatus for `wait_ms` and prints one line each (with
+// --counters, every counter too). Exit code 0 when every service reported is running or in
+// failsafe by design, 1 when any is degraded or in error, 2 when none answered.
+int status(roachlab::runtime::ServiceApp& app, int wait_ms, bool counters) {
+  roachlab::dds::Participant participant(app.participant_config());
+  std::mutex m;
+  std::map<std::string, roach::ServiceStatus> latest;
+  auto reader = participant.create_reader(
+      roachlab::dds::topics::kServiceStatus,
+      [&](const roach::ServiceStatus& s, const roachlab::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(m);
+        latest[std::string(s.service())] = s;
+      });
+  app.sleep_for(std::chrono::milliseconds(wait_ms));
+  std::lock_guard<std::mutex> lock(m);
+  if (latest.empty()) {
+    std::cout << "no service answered on domain " << participant.domain_id() << " within "
+              << wait_ms << " ms\n";
+    return 2;
+  }
+  int rc = 0;
+  const std::int64_t now = roachlab::wall_now_ns();
+  for (const auto& [name, s] : latest) {
+    const double age = (now - s.stamp_ns()) * 1e-9;
+    std::cout << name << "  " << state_name(s.state()) << "  pid " << s.pid() << "  (" << age
+              << " s ago)";
+    if (!std::string(s.last_error()).empty())
+      std::cout << "  last: " << s.last_error();
+    std::cout << "\n";
+    if (counters) {
+      for (const auto& c : s.counters())
+        std::cout << "    " << c.name() << " = " << c.value() << "\n";
+    }
+    if (s.state() == roach::SERVICE_DEGRADED || s.state() == roach::SERVICE_ERROR)
+      rc = 1;
+  }
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -114,6 +173,15 @@ int main(int argc, char** argv) {
   qos_cmd->add_option("role", role, "QoS role, e.g. control_command")->required();
 
   auto* version_cmd = cli.add_subcommand("version", "Print the roachlab version");
+
+  int status_wait_ms = 1500;
+  bool status_counters = false;
+  auto* status_cmd = cli.add_subcommand(
+      "status", "Print every service's state (exit 1 if any is degraded or in error)");
+  status_cmd->add_option("--wait-ms", status_wait_ms, "Listen this long for services")
+      ->check(CLI::Range(100, 60000))
+      ->capture_default_str();
+  status_cmd->add_flag("--counters", status_counters, "Print every counter too");
 
   DriveOptions drive_opts;
   auto* drive_cmd = cli.add_subcommand(
@@ -150,6 +218,8 @@ int main(int argc, char** argv) {
       return qos(app, role);
     if (drive_cmd->parsed())
       return drive(app, drive_opts);
+    if (status_cmd->parsed())
+      return status(app, status_wait_ms, status_counters);
     if (version_cmd->parsed()) {
       std::cout << "roachlab " << ROACHLAB_VERSION << "\n";
       return 0;

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The single-host simulator lab: starts the services the real lab runs (radio_gateway, mocap) plus
+# the simulator twin that stands in for the robot, OptiTrack and the camera; one log per service.
+#
+# usage: deploy/sim-lab.sh start|stop|status [--run-dir DIR] [--domain N] [--arena A] [--seed S]
+#   start   starts sim, radio_gateway and mocap (in that order) in the background
+#   stop    SIGTERM to each (the gateway stops the robot), SIGKILL after 5 s
+#   status  `roachlab status` of every service on the domain
+# Environment: ROACHLAB_BUILD (default build/), ROACHLAB_TRANSPORT (default loopback).
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/.." && pwd)
+build=${ROACHLAB_BUILD:-$root/build}
+cmd=${1:-}
+[ -n "$cmd" ] && shift
+run_dir=/tmp/roachlab-simlab
+domain=${ROACHLAB_DOMAIN:-42}
+arena=carpet
+seed=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --run-dir) run_dir=$2; shift ;;
+    --domain) domain=$2; shift ;;
+    --arena) arena=$2; shift ;;
+    --seed) seed=$2; shift ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "sim-lab.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+  shift
+done
+export ROACHLAB_DOMAIN=$domain ROACHLAB_TRANSPORT=${ROACHLAB_TRANSPORT:-loopback}
+natnet_port=$((15000 + domain))
+
+start_one() {  # name, binary, args...
+  local name=$1; shift
+  if [ -f "$run_dir/$name.pid" ] && kill -0 "$(cat "$run_dir/$name.pid")" 2>/dev/null; then
+    echo "  $name already running (pid $(cat "$run_dir/$name.pid"))"
+    return
+  fi
+  "$@" >"$run_dir/$name.log" 2>&1 &
+  echo $! >"$run_dir/$name.pid"
+  echo "  $name started (pid $!, log $run_dir/$name.log)"
+}
+
+case "$cmd" in
+  start)
+    for b in sim/sim radio_gateway/radio_gateway mocap/mocap roachlab/roachlab; do
+      [ -x "$build/services/$b" ] || { echo "sim-lab.sh: $build/services/$b not built (run deploy/setup.sh)" >&2; exit 1; }
+    done
+    mkdir -p "$run_dir"
+    echo "sim lab on DDS domain $domain ($ROACHLAB_TRANSPORT), run dir $run_dir"
+    start_one sim "$build/services/sim/sim" --arena "$arena" --seed "$seed" \
+      --radio-link "$run_dir/radio0" --natnet-port "$natnet_port"
+    for _ in $(seq 50); do [ -e "$run_dir/radio0" ] && break; sleep 0.1; done
+    [ -e "$run_dir/radio0" ] || { echo "sim-lab.sh: the simulator did not come up, see $run_dir/sim.log" >&2; exit 1; }
+    start_one radio_gateway "$build/services/radio_gateway/radio_gateway" --device "$run_dir/radio0"
+    start_one mocap "$build/services/mocap/mocap" --server 127.0.0.1 --command-port "$natnet_port" \
+      --interface 127.0.0.1
+    ;;
+  stop)
+    for name in mocap radio_gateway sim; do
+      f="$run_dir/$name.pid"
+      [ -f "$f" ] || continue
+      pid=$(cat "$f")
+      if kill -0 "$pid" 2>/dev/null; then
+        kill -TERM "$pid"
+        for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        kill -0 "$pid" 2>/dev/null && { kill -KILL "$pid"; echo "  $name killed"; } || echo "  $name stopped"
+      fi
+      rm -f "$f"
+    done
+    ;;
+  status)
+    "$build/services/roachlab/roachlab" status
+    ;;
+  *)
+    echo "usage: deploy/sim-lab.sh start|stop|status [options] (--help)" >&2
+    exit 2
+    ;;
+esac
