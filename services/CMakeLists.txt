@@ -3,4 +3,5 @@ add_subdirectory(runtime)   # roachlab_runtime: flags, config file, signals for 
 add_subdirectory(radio_gateway)  # MotorCommand -> XBee radio -> RobotTelemetry
 add_subdirectory(mocap)     # OptiTrack NatNet -> RigidBodyPose
 add_subdirectory(sim)       # the simulator twin: radio pty, NatNet server, camera
+add_subdirectory(vision_features)  # camera -> TerrainFeatures
 add_subdirectory(roachlab)  # the `roachlab <verb>` entry point

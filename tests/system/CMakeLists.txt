@@ -18,3 +18,10 @@ target_compile_definitions(sim_stack_test PRIVATE SIM_PATH="$<TARGET_FILE:sim>"
   RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" MOCAP_PATH="$<TARGET_FILE:mocap>"
   ROACHLAB_PATH="$<TARGET_FILE:roachlab>" ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
 add_dependencies(sim_stack_test sim radio_gateway mocap roachlab)
+
+roachlab_add_gtest(vision_features_test SOURCES vision_features_test.cpp LIBS roachlab_dds
+  LABELS system TIMEOUT 120)
+target_compile_definitions(vision_features_test PRIVATE SIM_PATH="$<TARGET_FILE:sim>"
+  VISION_FEATURES_PATH="$<TARGET_FILE:vision_features>"
+  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+add_dependencies(vision_features_test sim vision_features)
