@@ -1,27 +1,30 @@
 # System tier: real service binaries against the simulator twin.
-roachlab_add_gtest(gateway_failsafe_test SOURCES gateway_failsafe_test.cpp
-  LIBS roachlab_twin roachlab_dds LABELS system TIMEOUT 120)
-target_compile_definitions(gateway_failsafe_test PRIVATE
-  RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" ROACHLAB_PATH="$<TARGET_FILE:roachlab>"
+add_library(roachlab_system_harness STATIC harness.cpp)
+target_include_directories(roachlab_system_harness PUBLIC .)
+target_compile_definitions(roachlab_system_harness PRIVATE
   ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
-add_dependencies(gateway_failsafe_test radio_gateway roachlab)
+target_link_libraries(roachlab_system_harness PUBLIC roachlab_dds GTest::gtest
+                                              PRIVATE roachlab_warnings)
 
-roachlab_add_gtest(mocap_test SOURCES mocap_test.cpp LIBS roachlab_twin roachlab_dds
-  LABELS system TIMEOUT 120)
-target_compile_definitions(mocap_test PRIVATE MOCAP_PATH="$<TARGET_FILE:mocap>"
-  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
-add_dependencies(mocap_test mocap)
+# roachlab_system_test(<name> SOURCE <file> LIBS ... BINARIES <TARGET>=<MACRO> ...)
+function(roachlab_system_test name)
+  cmake_parse_arguments(ARG "" "SOURCE" "LIBS;BINARIES" ${ARGN})
+  roachlab_add_gtest(${name} SOURCES ${ARG_SOURCE} LIBS roachlab_system_harness ${ARG_LIBS}
+    LABELS system TIMEOUT 120)
+  foreach(pair IN LISTS ARG_BINARIES)
+    string(REPLACE "=" ";" parts "${pair}")
+    list(GET parts 0 target)
+    list(GET parts 1 macro)
+    target_compile_definitions(${name} PRIVATE ${macro}="$<TARGET_FILE:${target}>")
+    add_dependencies(${name} ${target})
+  endforeach()
+endfunction()
 
-roachlab_add_gtest(sim_stack_test SOURCES sim_stack_test.cpp LIBS roachlab_dds
-  LABELS system TIMEOUT 120)
-target_compile_definitions(sim_stack_test PRIVATE SIM_PATH="$<TARGET_FILE:sim>"
-  RADIO_GATEWAY_PATH="$<TARGET_FILE:radio_gateway>" MOCAP_PATH="$<TARGET_FILE:mocap>"
-  ROACHLAB_PATH="$<TARGET_FILE:roachlab>" ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
-add_dependencies(sim_stack_test sim radio_gateway mocap roachlab)
-
-roachlab_add_gtest(vision_features_test SOURCES vision_features_test.cpp LIBS roachlab_dds
-  LABELS system TIMEOUT 120)
-target_compile_definitions(vision_features_test PRIVATE SIM_PATH="$<TARGET_FILE:sim>"
-  VISION_FEATURES_PATH="$<TARGET_FILE:vision_features>"
-  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
-add_dependencies(vision_features_test sim vision_features)
+roachlab_system_test(gateway_failsafe_test SOURCE gateway_failsafe_test.cpp LIBS roachlab_twin
+  BINARIES radio_gateway=RADIO_GATEWAY_PATH roachlab=ROACHLAB_PATH)
+roachlab_system_test(mocap_test SOURCE mocap_test.cpp LIBS roachlab_twin
+  BINARIES mocap=MOCAP_PATH)
+roachlab_system_test(sim_stack_test SOURCE sim_stack_test.cpp
+  BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH roachlab=ROACHLAB_PATH)
+roachlab_system_test(vision_features_test SOURCE vision_features_test.cpp
+  BINARIES sim=SIM_PATH vision_features=VISION_FEATURES_PATH)

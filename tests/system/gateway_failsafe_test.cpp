@@ -11,8 +11,8 @@
 #include <cmath>
 #include <thread>
 
+#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/dds/participant.hpp"
 #include "roachlab/twin/realtime_twin.hpp"
 
 namespace {
@@ -31,13 +31,7 @@ TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
   twin.start();
 
   // Telemetry as another service would see it.
-  roachlab::dds::ParticipantConfig pcfg;
-  pcfg.service = "failsafe_test";
-  pcfg.host = "test";
-  pcfg.domain_id = kDomain;
-  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  pcfg.transport = "loopback";
-  roachlab::dds::Participant participant(pcfg);
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("failsafe_test", kDomain));
   std::atomic<int> telemetry{0};
   std::atomic<double> last_rate{0.0};
   auto reader = participant.create_reader(
@@ -47,16 +41,12 @@ TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
         last_rate = t.crank_rate_left_rad_s();
       });
 
-  const std::vector<std::string> common = {
-      "--transport",          "loopback",    "--domain", std::to_string(kDomain), "--qos-file",
-      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"};
-  std::vector<std::string> gw = {RADIO_GATEWAY_PATH, "--device", twin.radio_device()};
-  gw.insert(gw.end(), common.begin(), common.end());
-  ChildProcess gateway(gw);
-  std::vector<std::string> dr = {ROACHLAB_PATH, "drive",      "--left", "6",         "--right",
-                                 "6",           "--duration", "60",     "--wait-ms", "15000"};
-  dr.insert(dr.end(), common.begin(), common.end());
-  ChildProcess commander(dr);
+  ChildProcess gateway(
+      roachlab::test::service_argv({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}, kDomain));
+  ChildProcess commander(
+      roachlab::test::service_argv({ROACHLAB_PATH, "drive", "--left", "6", "--right", "6",
+                                    "--duration", "60", "--wait-ms", "15000"},
+                                   kDomain));
 
   // Wait until the legs turn at close to 6 rev/s (~38 rad/s).
   const auto give_up = Clock::now() + 20s;

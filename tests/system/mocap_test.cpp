@@ -5,14 +5,12 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <mutex>
 #include <thread>
 
+#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/dds/participant.hpp"
 #include "roachlab/twin/realtime_twin.hpp"
 
 namespace {
@@ -20,15 +18,6 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 constexpr int kDomain = 127;
-
-std::uint64_t counter(const roach::ServiceStatus& s, const std::string& name) {
-  for (const auto& c : s.counters()) {
-    if (c.name() == name)
-      return c.value();
-  }
-  ADD_FAILURE() << "no counter " << name;
-  return 0;
-}
 
 TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   roachlab::twin::TwinConfig cfg;
@@ -44,34 +33,18 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   roachlab::twin::RealtimeTwin twin(cfg);
   twin.start();
 
-  roachlab::dds::ParticipantConfig pcfg;
-  pcfg.service = "mocap_test";
-  pcfg.host = "test";
-  pcfg.domain_id = kDomain;
-  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  pcfg.transport = "loopback";
-  roachlab::dds::Participant participant(pcfg);
-  std::mutex m;
-  std::vector<roach::RigidBodyPose> poses;
-  std::vector<roach::ServiceStatus> statuses;
-  auto pose_reader = participant.create_reader(
-      roachlab::dds::topics::kRigidBodyPose,
-      [&](const roach::RigidBodyPose& p, const roachlab::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(m);
-        poses.push_back(p);
-      });
-  auto status_reader = participant.create_reader(
-      roachlab::dds::topics::kServiceStatus,
-      [&](const roach::ServiceStatus& s, const roachlab::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(m);
-        if (std::string(s.service()).rfind("mocap@", 0) == 0)
-          statuses.push_back(s);
-      });
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("mocap_test", kDomain));
+  roachlab::test::Collector<roach::RigidBodyPose> pose_samples;
+  roachlab::test::Collector<roach::ServiceStatus> statuses;
+  auto pose_reader =
+      participant.create_reader(roachlab::dds::topics::kRigidBodyPose, pose_samples.callback());
+  auto status_reader =
+      participant.create_reader(roachlab::dds::topics::kServiceStatus, statuses.callback());
 
-  ChildProcess mocap({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
-                      std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1",
-                      "--transport", "loopback", "--domain", std::to_string(kDomain), "--qos-file",
-                      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"});
+  ChildProcess mocap(roachlab::test::service_argv(
+      {MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
+       std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1"},
+      kDomain));
   std::this_thread::sleep_for(4s);
   twin.stop();                          // the stream ends; the server's counts are now final
   std::this_thread::sleep_for(2500ms);  // the mocap publishes its counters once a second
@@ -80,20 +53,20 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   mocap.kill(SIGTERM);
   EXPECT_EQ(mocap.wait(5s), 0);
 
-  std::lock_guard<std::mutex> lock(m);
+  const auto poses = pose_samples.samples();
   ASSERT_GT(sent.frames_sent, 300u);  // ~3.5 s at 120 Hz
-  ASSERT_FALSE(statuses.empty());
-  const auto& st = statuses.back();
-  std::printf("mocap last error: %s\n", std::string(st.last_error()).c_str());
+  const auto st = roachlab::test::latest_status(statuses.samples(), "mocap");
   const std::uint64_t good = sent.frames_sent - sent.frames_corrupted;
   EXPECT_GT(sent.frames_corrupted, 10u);
-  EXPECT_EQ(counter(st, "malformed_packets"), sent.frames_corrupted);
+  EXPECT_EQ(roachlab::test::counter_of(st, "malformed_packets"), sent.frames_corrupted);
   // The first frames may arrive before the client knows the stream version (SERVERINFO is in
   // flight); every frame after that is converted.
-  EXPECT_LE(good - counter(st, "frames"), 3u);
-  EXPECT_EQ(counter(st, "poses_published"), counter(st, "frames"));
-  EXPECT_LE(sent.frames_untracked - counter(st, "invalid_bodies"), 1u);
-  EXPECT_GE(poses.size(), counter(st, "poses_published") * 95 / 100);  // best effort on loopback
+  EXPECT_LE(good - roachlab::test::counter_of(st, "frames"), 3u);
+  EXPECT_EQ(roachlab::test::counter_of(st, "poses_published"),
+            roachlab::test::counter_of(st, "frames"));
+  EXPECT_LE(sent.frames_untracked - roachlab::test::counter_of(st, "invalid_bodies"), 1u);
+  EXPECT_GE(poses.size(), roachlab::test::counter_of(st, "poses_published") * 95 /
+                              100);  // best effort on loopback
 
   // Valid poses are the simulated robot's, in the Z-up world frame. The idle robot drifts a few
   // hundredths of a radian over the run, so the tight check is on the newest poses.

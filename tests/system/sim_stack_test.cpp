@@ -12,8 +12,8 @@
 #include <mutex>
 #include <thread>
 
+#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/dds/participant.hpp"
 
 namespace {
 
@@ -24,21 +24,10 @@ constexpr int kDomain = 128;
 TEST(SimStack, SimGatewayMocapAndDriveAsSeparateProcesses) {
   const std::string port = std::to_string(20000 + getpid() % 20000);
   const std::string link = "/tmp/roachlab_stack_test_" + std::to_string(getpid()) + "/radio0";
-  const std::vector<std::string> common = {
-      "--transport",          "loopback",    "--domain", std::to_string(kDomain), "--qos-file",
-      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"};
-  auto with = [&](std::vector<std::string> v) {
-    v.insert(v.end(), common.begin(), common.end());
-    return v;
+  auto with = [](std::vector<std::string> v) {
+    return roachlab::test::service_argv(std::move(v), kDomain);
   };
-
-  roachlab::dds::ParticipantConfig pcfg;
-  pcfg.service = "stack_test";
-  pcfg.host = "test";
-  pcfg.domain_id = kDomain;
-  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  pcfg.transport = "loopback";
-  roachlab::dds::Participant participant(pcfg);
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("stack_test", kDomain));
   std::mutex m;
   roach::SimGroundTruth truth;
   std::vector<std::pair<roach::RigidBodyPose, roach::SimGroundTruth>> pairs;

@@ -6,13 +6,11 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
-#include <mutex>
 #include <thread>
 
+#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/dds/participant.hpp"
 #include "shared_data.hpp"
 
 namespace {
@@ -22,41 +20,20 @@ constexpr int kDomain = 129;
 
 TEST(VisionFeatures, FeaturesFromTheSimulatedCameraAndBadFramesCounted) {
   const std::string photos = roachlab::test::shared_path("data/velociroach-lab/images").string();
-  const std::vector<std::string> common = {
-      "--transport",          "loopback",    "--domain", std::to_string(kDomain), "--qos-file",
-      ROACHLAB_QOS_FILE_PATH, "--log-level", "warn"};
-  auto with = [&](std::vector<std::string> v) {
-    v.insert(v.end(), common.begin(), common.end());
-    return v;
-  };
-  roachlab::dds::ParticipantConfig pcfg;
-  pcfg.service = "vision_test";
-  pcfg.host = "test";
-  pcfg.domain_id = kDomain;
-  pcfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  pcfg.transport = "loopback";
-  roachlab::dds::Participant participant(pcfg);
-  std::mutex m;
-  std::vector<roach::TerrainFeatures> got;
-  std::vector<roach::ServiceStatus> status;
-  auto reader = participant.create_reader(
-      roachlab::dds::topics::kTerrainFeatures,
-      [&](const roach::TerrainFeatures& f, const roachlab::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(m);
-        got.push_back(f);
-      });
-  auto status_reader = participant.create_reader(
-      roachlab::dds::topics::kServiceStatus,
-      [&](const roach::ServiceStatus& s, const roachlab::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(m);
-        if (std::string(s.service()).rfind("vision_features@", 0) == 0)
-          status.push_back(s);
-      });
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("vision_test", kDomain));
+  roachlab::test::Collector<roach::TerrainFeatures> features;
+  roachlab::test::Collector<roach::ServiceStatus> statuses;
+  auto reader =
+      participant.create_reader(roachlab::dds::topics::kTerrainFeatures, features.callback());
+  auto status_reader =
+      participant.create_reader(roachlab::dds::topics::kServiceStatus, statuses.callback());
   auto bad_writer = participant.create_writer(roachlab::dds::topics::kCameraImage);
 
   const std::string link = "/tmp/roachlab_vision_test_" + std::to_string(getpid()) + "/radio0";
-  ChildProcess sim(with({SIM_PATH, "--arena", "gravel", "--no-natnet", "--radio-link", link}));
-  ChildProcess vision(with({VISION_FEATURES_PATH, "--fit-images", photos}));
+  ChildProcess sim(roachlab::test::service_argv(
+      {SIM_PATH, "--arena", "gravel", "--no-natnet", "--radio-link", link}, kDomain));
+  ChildProcess vision(
+      roachlab::test::service_argv({VISION_FEATURES_PATH, "--fit-images", photos}, kDomain));
   std::this_thread::sleep_for(3s);
   // Three malformed images: a step larger than the data, an unknown encoding, a broken JPEG.
   for (int i = 0; i < 3; ++i) {
@@ -80,7 +57,7 @@ TEST(VisionFeatures, FeaturesFromTheSimulatedCameraAndBadFramesCounted) {
   EXPECT_EQ(vision.wait(5s), 0);
   EXPECT_EQ(sim.wait(5s), 0);
 
-  std::lock_guard<std::mutex> lock(m);
+  const auto got = features.samples();
   EXPECT_GE(got.size(), 30u);  // ~10 Hz for > 4 s
   for (const auto& f : got) {
     ASSERT_EQ(f.features().size(), 6u);
@@ -88,13 +65,8 @@ TEST(VisionFeatures, FeaturesFromTheSimulatedCameraAndBadFramesCounted) {
     EXPECT_EQ(f.extractor(), "texture/1+proj5");
     EXPECT_LE(f.capture_time_ns(), f.publish_time_ns());
   }
-  ASSERT_FALSE(status.empty());
-  std::uint64_t bad = 0;
-  for (const auto& c : status.back().counters()) {
-    if (c.name() == "bad_frames")
-      bad = c.value();
-  }
-  EXPECT_EQ(bad, 3u);
+  const auto status = roachlab::test::latest_status(statuses.samples(), "vision_features");
+  EXPECT_EQ(roachlab::test::counter_of(status, "bad_frames"), 3u);
 }
 
 }  // namespace
