@@ -215,7 +215,7 @@ void GatewayNode::control(radio::RobotLink& link) {
       }
       case radio::Action::kStop: {
         if (motors_on) {
-          link.set_velocity(0, 0);
+          reply = link.set_velocity(0, 0);
           link.stop_motors();
           motors_on = false;
           log::info("motors stopped by the planner");
@@ -258,7 +258,8 @@ void GatewayNode::run() {
       }
       control(link);
       // Clean stop: legs to zero, then the PID off.
-      link.set_velocity(0, 0);
+      if (const auto last = link.set_velocity(0, 0))
+        publish_telemetry(*last, link.last_write());
       link.stop_motors();
       update_link_counters(link);
       status_.set_state(roach::SERVICE_STOPPING, "");
