@@ -33,7 +33,7 @@ endif()
 
 # RelWithDebInfo defaults to -O2; the MPC rollouts and training are dense float math, so allow
 # the compiler to use the host's vector units when asked (off by default for portable binaries).
-option(ROACHLAB_NATIVE "Compile with -march=native" OFF)
+option(ROACHLAB_NATIVE "Compile with -march=native (this machine's vector units; binaries are not portable)" ON)
 if(ROACHLAB_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -1,0 +1,104 @@
+// Training: mean-squared error on normalised outputs, Adam, mini-batches, validation split by
+// rollout. Backpropagation is hand-written (DynamicsModel::backward).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "roachlab/learning/model.hpp"
+
+namespace roachlab::learning {
+
+// Raw (unnormalised) training samples, one per column.
+struct TrainingData {
+  Matrix states;        // state_dim x N
+  Matrix actions;       // action_dim x N
+  Matrix deltas;        // state_dim x N: s(t+1) - s(t)
+  Matrix conditioning;  // conditioning_dim x N for conditioned models, empty for plain
+  std::vector<std::int64_t> rollout_ids;  // N: samples with equal id form one rollout
+
+  Eigen::Index size() const { return states.cols(); }
+};
+
+struct EpochReport {
+  int epoch = 0;            // 1-based
+  double train_loss = 0.0;  // mean of this epoch's mini-batch losses, weighted by size
+  double validation_loss = std::numeric_limits<double>::quiet_NaN();  // NaN without validation
+  double elapsed_seconds = 0.0;                                       // since train() started
+};
+
+struct TrainSettings {
+  float learning_rate = 1e-3f;
+  float beta1 = 0.9f;
+  float beta2 = 0.999f;
+  float epsilon = 1e-8f;
+  int batch_size = 1000;
+  int epochs = 50;
+  std::uint64_t seed = 1;  // split, shuffling and noise
+  // Gaussian noise added to the normalised inputs of every mini-batch: std = noise_to_signal
+  // times the (unit) std of the normalised inputs. The paper's code used 0.01; the paper does
+  // not mention it, so it is off by default.
+  bool input_noise = false;
+  float noise_to_signal = 0.01f;
+  double validation_fraction = 0.1;  // of the rollouts (rounded, at least 1 if > 0)
+  int threads = 2;                   // threads splitting each batch's columns (1: bit-exact)
+  bool fit_normalization = true;     // fit normalisers on the training split, else keep model's
+  std::function<void(const EpochReport&)> on_epoch;
+};
+
+struct TrainResult {
+  std::vector<EpochReport> history;
+  std::vector<std::int64_t> validation_rollouts;  // ascending
+  Eigen::Index train_samples = 0;
+  Eigen::Index validation_samples = 0;
+  double seconds = 0.0;
+  double final_validation_loss() const {
+    return history.empty() ? std::numeric_limits<double>::quiet_NaN()
+                           : history.back().validation_loss;
+  }
+};
+
+struct RolloutSplit {
+  std::vector<Eigen::Index> train;       // sample indices, ascending
+  std::vector<Eigen::Index> validation;  // sample indices, ascending
+  std::vector<std::int64_t> validation_rollouts;
+};
+
+// Holds out round(fraction * rollouts) rollouts (at least 1 when fraction > 0 and there are
+// at least 2 rollouts; never all of them), chosen by a seeded shuffle of the distinct ids.
+RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, double fraction,
+                              std::uint64_t seed);
+
+// The order (a permutation of 0..n-1) in which train() visits the training samples in
+// `epoch` (1-based); a pure function of (seed, epoch, n), so other tools can reproduce it.
+std::vector<Eigen::Index> epoch_order(std::uint64_t seed, int epoch, Eigen::Index n);
+
+// Adam (as torch.optim.Adam without weight decay / amsgrad).
+class Adam {
+ public:
+  Adam(const LayerList& shapes, float learning_rate, float beta1, float beta2, float epsilon);
+  // threads > 1 splits large tensors element-wise over threads (same result).
+  void step(LayerList& params, const LayerList& grads, int threads = 1);
+  long steps() const { return t_; }
+
+ private:
+  float lr_, b1_, b2_, eps_;
+  long t_ = 0;
+  LayerList m_, v_;
+};
+
+// Normalised-space MSE loss (mean over all output elements) and its gradient for one batch.
+double loss_and_gradient(const DynamicsModel& model, const ConstMatrixRef& x,
+                         const ConstMatrixRef& conditioning, const ConstMatrixRef& y,
+                         LayerList& grads, ForwardCache& cache, BackwardScratch& scratch,
+                         Matrix& d_output, int threads = 1);
+
+// Normalised-space MSE of the model on raw samples (all of `data`).
+double normalized_mse(const DynamicsModel& model, const TrainingData& data, int threads = 1);
+
+// Trains `model` in place. Throws std::invalid_argument for inconsistent data or settings.
+TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSettings& settings);
+
+}  // namespace roachlab::learning

@@ -1,0 +1,292 @@
+#include "roachlab/learning/training.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "detail.hpp"
+
+namespace roachlab::learning {
+
+namespace {
+
+constexpr std::uint64_t kSplitStream = 0x5D1F3A9C27E4B861ull;
+constexpr std::uint64_t kOrderStream = 0xA24BAED4963EE407ull;
+constexpr std::uint64_t kNoiseStream = 0x3C6EF372FE94F82Bull;
+
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  detail::SplitMix64 mix(seed ^ stream);
+  mix.next();
+  detail::SplitMix64 mix2(mix.next() + index * 0x9E3779B97F4A7C15ull);
+  return mix2.next();
+}
+
+// Raw network input [s'; a] of the given samples.
+Matrix gather_input(const DynamicsModel& model, const TrainingData& d,
+                    const std::vector<Eigen::Index>& idx) {
+  const int ns = model.layout().network_state_dim();
+  const int skip = model.layout().skipped_leading;
+  Matrix x(model.input_dim(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t c = 0; c < idx.size(); ++c) {
+    x.col(c).head(ns) = d.states.col(idx[c]).segment(skip, ns);
+    x.col(c).tail(model.layout().action_dim) = d.actions.col(idx[c]);
+  }
+  return x;
+}
+
+Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
+  Matrix out(m.rows(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t c = 0; c < idx.size(); ++c)
+    out.col(c) = m.col(idx[c]);
+  return out;
+}
+
+void check_data(const DynamicsModel& model, const TrainingData& d) {
+  const Eigen::Index n = d.size();
+  const auto& l = model.layout();
+  auto bad = [](const std::string& what) { throw std::invalid_argument("train data: " + what); };
+  if (d.states.rows() != l.state_dim)
+    bad("states must have " + std::to_string(l.state_dim) + " rows");
+  if (d.actions.rows() != l.action_dim || d.actions.cols() != n) {
+    bad("actions must be " + std::to_string(l.action_dim) + " x " + std::to_string(n));
+  }
+  if (d.deltas.rows() != l.state_dim || d.deltas.cols() != n) {
+    bad("deltas must be " + std::to_string(l.state_dim) + " x " + std::to_string(n));
+  }
+  if (model.conditioning_dim() > 0 &&
+      (d.conditioning.rows() != model.conditioning_dim() || d.conditioning.cols() != n)) {
+    bad("conditioning must be " + std::to_string(model.conditioning_dim()) + " x " +
+        std::to_string(n));
+  }
+  if (static_cast<Eigen::Index>(d.rollout_ids.size()) != n)
+    bad("need one rollout id per sample");
+}
+
+double eval_normalized(const DynamicsModel& model, const Matrix& x, const Matrix& c,
+                       const Matrix& y, int batch, int threads, ForwardCache& cache) {
+  const Eigen::Index n = x.cols();
+  if (n == 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  const bool cond = model.conditioning_dim() > 0;
+  for (Eigen::Index c0 = 0; c0 < n; c0 += batch) {
+    const Eigen::Index nb = std::min<Eigen::Index>(batch, n - c0);
+    model.forward(x.middleCols(c0, nb),
+                  cond ? ConstMatrixRef(c.middleCols(c0, nb)) : ConstMatrixRef(c), cache, threads);
+    sum += (cache.output() - y.middleCols(c0, nb)).cast<double>().squaredNorm();
+  }
+  return sum / (static_cast<double>(n) * static_cast<double>(y.rows()));
+}
+
+void adam_update(float* p, float* m, float* v, const float* g, Eigen::Index n, float b1, float b2,
+                 float step, float bc2_sqrt, float eps) {
+  Eigen::Map<Eigen::ArrayXf> P(p, n), M(m, n), V(v, n);
+  const Eigen::Map<const Eigen::ArrayXf> G(g, n);
+  M = b1 * M + (1.0f - b1) * G;
+  V = b2 * V + (1.0f - b2) * G.square();
+  P -= step * M / (V.sqrt() / bc2_sqrt + eps);
+}
+
+}  // namespace
+
+RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, double fraction,
+                              std::uint64_t seed) {
+  if (!(fraction >= 0.0 && fraction < 1.0)) {
+    throw std::invalid_argument("validation fraction must be in [0, 1)");
+  }
+  std::vector<std::int64_t> distinct(rollout_ids);
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  const std::size_t r = distinct.size();
+  std::size_t k = static_cast<std::size_t>(std::llround(fraction * static_cast<double>(r)));
+  if (fraction > 0.0 && k == 0 && r >= 2)
+    k = 1;
+  if (r > 0 && k >= r)
+    k = r - 1;
+  detail::SplitMix64 rng(stream_seed(seed, kSplitStream, 0));
+  for (std::size_t i = r; i-- > 1;) {
+    std::swap(distinct[i], distinct[rng.below(i + 1)]);
+  }
+  RolloutSplit split;
+  split.validation_rollouts.assign(distinct.begin(), distinct.begin() + static_cast<long>(k));
+  std::sort(split.validation_rollouts.begin(), split.validation_rollouts.end());
+  for (std::size_t i = 0; i < rollout_ids.size(); ++i) {
+    const bool held = std::binary_search(split.validation_rollouts.begin(),
+                                         split.validation_rollouts.end(), rollout_ids[i]);
+    (held ? split.validation : split.train).push_back(static_cast<Eigen::Index>(i));
+  }
+  return split;
+}
+
+std::vector<Eigen::Index> epoch_order(std::uint64_t seed, int epoch, Eigen::Index n) {
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i)
+    order[static_cast<std::size_t>(i)] = i;
+  detail::SplitMix64 rng(stream_seed(seed, kOrderStream, static_cast<std::uint64_t>(epoch)));
+  for (std::size_t i = order.size(); i-- > 1;) {
+    std::swap(order[i], order[rng.below(i + 1)]);
+  }
+  return order;
+}
+
+Adam::Adam(const LayerList& shapes, float learning_rate, float beta1, float beta2, float epsilon)
+    : lr_(learning_rate),
+      b1_(beta1),
+      b2_(beta2),
+      eps_(epsilon),
+      m_(zeros_like(shapes)),
+      v_(zeros_like(shapes)) {}
+
+void Adam::step(LayerList& params, const LayerList& grads, int threads) {
+  if (params.size() != m_.size() || grads.size() != m_.size()) {
+    throw std::invalid_argument("Adam::step: parameter list does not match the optimiser");
+  }
+  ++t_;
+  const double bc1 = 1.0 - std::pow(static_cast<double>(b1_), static_cast<double>(t_));
+  const double bc2 = 1.0 - std::pow(static_cast<double>(b2_), static_cast<double>(t_));
+  const float step = static_cast<float>(static_cast<double>(lr_) / bc1);
+  const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    if (params[i].weight.size() != m_[i].weight.size() ||
+        grads[i].weight.size() != m_[i].weight.size() ||
+        params[i].bias.size() != m_[i].bias.size() || grads[i].bias.size() != m_[i].bias.size()) {
+      throw std::invalid_argument("Adam::step: tensor shapes changed");
+    }
+    const Eigen::Index size = params[i].weight.size();
+    const int t = size >= (1 << 16) ? std::max(1, threads) : 1;
+    if (t == 1) {
+      adam_update(params[i].weight.data(), m_[i].weight.data(), v_[i].weight.data(),
+                  grads[i].weight.data(), size, b1_, b2_, step, bc2_sqrt, eps_);
+    } else {
+      detail::parallel_chunks(t, t, [&](int p, int) {
+        Eigen::Index c0 = 0, nc = 0;
+        detail::chunk(size, t, p, c0, nc);
+        adam_update(params[i].weight.data() + c0, m_[i].weight.data() + c0,
+                    v_[i].weight.data() + c0, grads[i].weight.data() + c0, nc, b1_, b2_, step,
+                    bc2_sqrt, eps_);
+      });
+    }
+    adam_update(params[i].bias.data(), m_[i].bias.data(), v_[i].bias.data(), grads[i].bias.data(),
+                params[i].bias.size(), b1_, b2_, step, bc2_sqrt, eps_);
+  }
+}
+
+double loss_and_gradient(const DynamicsModel& model, const ConstMatrixRef& x,
+                         const ConstMatrixRef& conditioning, const ConstMatrixRef& y,
+                         LayerList& grads, ForwardCache& cache, BackwardScratch& scratch,
+                         Matrix& d_output, int threads) {
+  if (y.rows() != model.output_dim() || y.cols() != x.cols()) {
+    throw std::invalid_argument("loss_and_gradient: targets must be output_dim x N");
+  }
+  model.forward(x, conditioning, cache, threads);
+  const double count = static_cast<double>(y.rows()) * static_cast<double>(y.cols());
+  d_output.resize(y.rows(), y.cols());
+  d_output = cache.output() - y;
+  const double loss = d_output.cast<double>().squaredNorm() / count;
+  d_output *= static_cast<float>(2.0 / count);
+  model.backward(x, conditioning, cache, d_output, grads, scratch, threads);
+  return loss;
+}
+
+double normalized_mse(const DynamicsModel& model, const TrainingData& data, int threads) {
+  check_data(model, data);
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
+  for (Eigen::Index i = 0; i < data.size(); ++i)
+    all[static_cast<std::size_t>(i)] = i;
+  Matrix x(model.input_dim(), data.size());
+  model.normalize_input(data.states, data.actions, x);
+  Matrix y(model.output_dim(), data.size());
+  model.output_normalizer().normalize(data.deltas, y);
+  ForwardCache cache;
+  return eval_normalized(model, x, data.conditioning, y, 1000, threads, cache);
+}
+
+TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSettings& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_data(model, data);
+  if (s.batch_size <= 0 || s.epochs < 0 || s.threads < 1) {
+    throw std::invalid_argument("TrainSettings: need batch_size > 0, epochs >= 0, threads >= 1");
+  }
+  if (s.input_noise && !(s.noise_to_signal >= 0.0f)) {
+    throw std::invalid_argument("TrainSettings: noise_to_signal must be >= 0");
+  }
+  const RolloutSplit split = split_by_rollout(data.rollout_ids, s.validation_fraction, s.seed);
+  if (split.train.empty())
+    throw std::invalid_argument("train data: no training samples");
+
+  const bool cond = model.conditioning_dim() > 0;
+  Matrix x_tr = gather_input(model, data, split.train);
+  Matrix y_tr = gather(data.deltas, split.train);
+  if (s.fit_normalization) {
+    model.set_normalizers(Normalizer::fit(x_tr), Normalizer::fit(y_tr));
+  }
+  model.input_normalizer().normalize(x_tr, x_tr);
+  model.output_normalizer().normalize(y_tr, y_tr);
+  const Matrix c_tr = cond ? gather(data.conditioning, split.train) : Matrix();
+  Matrix x_va = gather_input(model, data, split.validation);
+  Matrix y_va = gather(data.deltas, split.validation);
+  model.input_normalizer().normalize(x_va, x_va);
+  model.output_normalizer().normalize(y_va, y_va);
+  const Matrix c_va = cond ? gather(data.conditioning, split.validation) : Matrix();
+
+  TrainResult result;
+  result.validation_rollouts = split.validation_rollouts;
+  result.train_samples = x_tr.cols();
+  result.validation_samples = x_va.cols();
+
+  Adam adam(model.layers(), s.learning_rate, s.beta1, s.beta2, s.epsilon);
+  const Eigen::Index n_tr = x_tr.cols();
+  const Eigen::Index batch = std::min<Eigen::Index>(s.batch_size, n_tr);
+  Matrix xb(model.input_dim(), batch), yb(model.output_dim(), batch);
+  Matrix cb(cond ? model.conditioning_dim() : 0, cond ? batch : 0);
+  Matrix d_output;
+  LayerList grads = zeros_like(model.layers());
+  ForwardCache cache;
+  BackwardScratch scratch;
+  detail::SplitMix64 noise(stream_seed(s.seed, kNoiseStream, 0));
+
+  for (int epoch = 1; epoch <= s.epochs; ++epoch) {
+    const auto order = epoch_order(s.seed, epoch, n_tr);
+    double loss_sum = 0.0;
+    for (Eigen::Index start = 0; start < n_tr; start += batch) {
+      const Eigen::Index nb = std::min<Eigen::Index>(batch, n_tr - start);
+      if (xb.cols() != nb) {
+        xb.resize(Eigen::NoChange, nb);
+        yb.resize(Eigen::NoChange, nb);
+        if (cond)
+          cb.resize(Eigen::NoChange, nb);
+      }
+      for (Eigen::Index c = 0; c < nb; ++c) {
+        const Eigen::Index i = order[static_cast<std::size_t>(start + c)];
+        xb.col(c) = x_tr.col(i);
+        yb.col(c) = y_tr.col(i);
+        if (cond)
+          cb.col(c) = c_tr.col(i);
+      }
+      if (s.input_noise && s.noise_to_signal > 0.0f) {
+        for (Eigen::Index k = 0; k < xb.size(); ++k) {
+          xb.data()[k] += s.noise_to_signal * static_cast<float>(noise.normal());
+        }
+      }
+      const double loss =
+          loss_and_gradient(model, xb, cb, yb, grads, cache, scratch, d_output, s.threads);
+      adam.step(model.layers(), grads, s.threads);
+      loss_sum += loss * static_cast<double>(nb);
+    }
+    EpochReport rep;
+    rep.epoch = epoch;
+    rep.train_loss = loss_sum / static_cast<double>(n_tr);
+    rep.validation_loss = eval_normalized(model, x_va, c_va, y_va, s.batch_size, s.threads, cache);
+    rep.elapsed_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.history.push_back(rep);
+    if (s.on_epoch)
+      s.on_epoch(rep);
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace roachlab::learning
