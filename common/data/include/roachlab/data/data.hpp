@@ -1,0 +1,8 @@
+// Umbrella header of roachlab_data.
+#pragma once
+
+#include "roachlab/data/collection.hpp"
+#include "roachlab/data/dataset.hpp"
+#include "roachlab/data/evaluation.hpp"
+#include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/training_data.hpp"

@@ -1,0 +1,12 @@
+# Benchmarks and tools for roachlab_data (not run by ctest; docs/learning.md quotes their output).
+#   data_collect_bench   200 simulator rollouts x 50 steps on one terrain, 2 threads: rollouts/s
+#   real_data_eval       imports the real lab logs, trains plain (per terrain, joint), one-hot and
+#                        image-conditioned models, prints k-step errors beside two baselines
+add_executable(data_collect_bench collect_bench.cpp)
+target_link_libraries(data_collect_bench PRIVATE roachlab_data roachlab_warnings)
+
+add_executable(real_data_eval real_data_eval.cpp)
+target_link_libraries(real_data_eval PRIVATE roachlab_data roachlab_warnings
+                                             roachlab_learning_avx512_gcc12_workaround)
+target_compile_definitions(real_data_eval PRIVATE
+                           ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")

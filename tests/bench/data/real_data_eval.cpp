@@ -1,0 +1,263 @@
+// Real-data results: imports the lab logs, trains the plain model per terrain and jointly, the
+// one-hot model and the image-conditioned model (each rollout conditioned on the features of one
+// of its terrain's photos, chosen at random by rollout id), holds out 20% of each terrain's
+// rollouts, and prints k-step open-loop errors beside the no-change and constant-velocity
+// baselines. docs/learning.md ("Real data") quotes its output.
+//
+//   real_data_eval [--epochs 20] [--seed 1] [--threads 2] [--lab DIR] [--markdown FILE]
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "roachlab/data/data.hpp"
+#include "roachlab/learning/learning.hpp"
+#include "roachlab/vision/pipeline.hpp"
+
+namespace fs = std::filesystem;
+using namespace roachlab;
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Options {
+  int epochs = 20;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  fs::path lab = fs::path(ROACHLAB_SHARED_DIR_DEFAULT) / "data" / "velociroach-lab";
+  std::string markdown;
+};
+
+learning::TrainResult train_model(learning::DynamicsModel& model, const data::Dataset& train,
+                                  data::Conditioning kind, const Options& o,
+                                  const std::string& name) {
+  const learning::TrainingData td = data::to_training_data(train, kind);
+  learning::TrainSettings s;
+  s.epochs = o.epochs;
+  s.seed = o.seed;
+  s.threads = o.threads;
+  s.validation_fraction = 0.0;  // the held-out rollouts are evaluated below, never trained on
+  s.on_epoch = [&](const learning::EpochReport& r) {
+    if (r.epoch == 1 || r.epoch % 5 == 0 || r.epoch == o.epochs)
+      std::fprintf(stderr, "  %-18s epoch %3d  train loss %.4f  %.1f s\n", name.c_str(), r.epoch,
+                   r.train_loss, r.elapsed_seconds);
+  };
+  const learning::TrainResult r = learning::train(model, td, s);
+  std::fprintf(stderr, "  %-18s %ld samples, %.1f s\n", name.c_str(),
+               static_cast<long>(r.train_samples), r.seconds);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--epochs")
+      o.epochs = std::stoi(value());
+    else if (a == "--seed")
+      o.seed = std::stoull(value());
+    else if (a == "--threads")
+      o.threads = std::stoi(value());
+    else if (a == "--lab")
+      o.lab = value();
+    else if (a == "--markdown")
+      o.markdown = value();
+    else {
+      std::fprintf(stderr,
+                   "usage: real_data_eval [--epochs N] [--seed S] [--threads T] [--lab DIR] "
+                   "[--markdown FILE]\n");
+      return 2;
+    }
+  }
+  const auto t_all = std::chrono::steady_clock::now();
+
+  // ---- import ----
+  auto t0 = std::chrono::steady_clock::now();
+  data::LabImportReport report;
+  data::Dataset ds = data::import_lab_logs(o.lab, {}, &report);
+  std::printf("import: %zu rows kept of %zu, %zu rollouts, %zu transitions, %.2f s\n", ds.size(),
+              report.total().rows, report.total().kept_rollouts, report.total().transitions,
+              since(t0));
+  const std::vector<std::string> terrains = ds.info.terrain_names;
+
+  // ---- image features: texture extractor + projection, normalisation fitted on the photos ----
+  t0 = std::chrono::steady_clock::now();
+  vision::FeaturePipeline pipeline(vision::default_config("texture"));
+  std::vector<cv::Mat> images;
+  std::map<int, std::vector<std::size_t>> images_of_terrain;
+  for (std::size_t label = 0; label < terrains.size(); ++label) {
+    for (int k = 0; k < 10; ++k) {
+      const fs::path p =
+          o.lab / "images" / (terrains[label] + "_images_" + std::to_string(k) + ".jpg");
+      cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
+      if (img.empty()) {
+        std::fprintf(stderr, "cannot read %s\n", p.c_str());
+        return 1;
+      }
+      images_of_terrain[static_cast<int>(label)].push_back(images.size());
+      images.push_back(img);
+    }
+  }
+  pipeline.fit_normalisation(images);
+  std::vector<std::vector<float>> image_features;
+  for (const cv::Mat& img : images)
+    image_features.push_back(pipeline.features(img));
+  const int feature_dim = pipeline.output_dim();
+  data::set_rollout_features(
+      ds, feature_dim, pipeline.label(), [&](std::int32_t rollout, std::int32_t terrain) {
+        const auto& list = images_of_terrain.at(terrain);
+        const std::size_t pick =
+            splitmix64(static_cast<std::uint64_t>(rollout) ^ (o.seed << 32)) % list.size();
+        return image_features[list[pick]];
+      });
+  std::printf("features: %s, %d values per rollout (%zu photos), %.2f s\n",
+              pipeline.label().c_str(), feature_dim, images.size(), since(t0));
+
+  // ---- split: 20% of each terrain's rollouts held out ----
+  std::vector<std::int32_t> train_ids, test_ids;
+  std::map<int, std::vector<std::int32_t>> test_of_terrain, train_of_terrain;
+  for (std::size_t label = 0; label < terrains.size(); ++label) {
+    std::vector<std::int64_t> ids;
+    for (const auto& r : data::rollout_ranges(ds))
+      if (ds.terrain[r.begin] == static_cast<std::int32_t>(label))
+        ids.push_back(r.id);
+    const learning::RolloutSplit split = learning::split_by_rollout(ids, 0.2, o.seed);
+    const std::set<std::int64_t> held(split.validation_rollouts.begin(),
+                                      split.validation_rollouts.end());
+    for (const std::int64_t id : ids) {
+      auto& list = held.count(id) ? test_of_terrain[static_cast<int>(label)]
+                                  : train_of_terrain[static_cast<int>(label)];
+      list.push_back(static_cast<std::int32_t>(id));
+      (held.count(id) ? test_ids : train_ids).push_back(static_cast<std::int32_t>(id));
+    }
+  }
+  const data::Dataset train = data::select_rollouts(ds, train_ids);
+  std::printf("split: %zu training rollouts (%zu transitions), %zu held-out rollouts\n",
+              train_ids.size(), data::transition_rows(train).size(), test_ids.size());
+
+  // ---- training ----
+  std::printf("training: %d epochs, Adam lr 1e-3, batch 1000, %d threads\n", o.epochs, o.threads);
+  t0 = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<learning::PlainModel>> per_terrain;
+  for (std::size_t label = 0; label < terrains.size(); ++label) {
+    learning::PlainModelSettings ps;
+    ps.seed = o.seed + label;
+    per_terrain.push_back(std::make_unique<learning::PlainModel>(ps));
+    train_model(*per_terrain.back(),
+                data::select_rollouts(ds, train_of_terrain[static_cast<int>(label)]),
+                data::Conditioning::kNone, o, "plain " + terrains[label]);
+  }
+  learning::PlainModelSettings ps;
+  ps.seed = o.seed;
+  learning::PlainModel joint(ps);
+  train_model(joint, train, data::Conditioning::kNone, o, "plain joint");
+  learning::OneHotModelSettings hs;
+  hs.seed = o.seed;
+  learning::OneHotConditionedModel one_hot(hs);
+  train_model(one_hot, train, data::Conditioning::kOneHot, o, "one-hot joint");
+  learning::ImageModelSettings is;
+  is.seed = o.seed;
+  is.conditioning_dim = feature_dim;
+  learning::ImageConditionedModel image(is);
+  train_model(image, train, data::Conditioning::kFeatures, o, "image joint");
+  const double train_seconds = since(t0);
+
+  // ---- evaluation on the held-out rollouts ----
+  t0 = std::chrono::steady_clock::now();
+  const learning::Matrix none = data::conditioning_matrix(ds, data::Conditioning::kNone);
+  const learning::Matrix hot = data::conditioning_matrix(ds, data::Conditioning::kOneHot);
+  const learning::Matrix feat = data::conditioning_matrix(ds, data::Conditioning::kFeatures);
+  std::vector<data::StepPredictor> routed;
+  for (const auto& m : per_terrain)
+    routed.push_back(data::model_predictor(*m, o.threads));
+  const data::StepPredictor per_terrain_predictor = data::terrain_routed_predictor(routed);
+
+  auto evaluate_all = [&](const std::vector<std::int32_t>& ids) {
+    std::vector<data::Evaluation> ev;
+    ev.push_back(data::evaluate("no change", data::no_change_predictor(), ds, none, ids));
+    ev.push_back(
+        data::evaluate("constant velocity", data::constant_velocity_predictor(0.1), ds, none, ids));
+    ev.push_back(data::evaluate("plain per terrain", per_terrain_predictor, ds, hot, ids));
+    ev.push_back(
+        data::evaluate("plain joint", data::model_predictor(joint, o.threads), ds, none, ids));
+    ev.push_back(
+        data::evaluate("one-hot joint", data::model_predictor(one_hot, o.threads), ds, hot, ids));
+    ev.push_back(
+        data::evaluate("image joint", data::model_predictor(image, o.threads), ds, feat, ids));
+    return ev;
+  };
+  std::string md;
+  const std::vector<data::Evaluation> all = evaluate_all(test_ids);
+  for (int k : {1, 5, 10}) {
+    md += "\nAll terrains, " + std::to_string(test_ids.size()) +
+          " held-out rollouts, k = " + std::to_string(k) + ":\n\n" + data::evaluation_table(all, k);
+  }
+  // Verdict: every learned model vs the better baseline, per metric, at k = 1 and 5.
+  md += "\nLearned models vs the better of the two baselines (per metric, k = 1 and 5):\n\n";
+  bool all_beat = true;
+  for (std::size_t m = 2; m < all.size(); ++m) {
+    for (int k : {1, 5}) {
+      std::string worse;
+      for (int q = 0; q < data::kMetricCount; ++q) {
+        const double best_baseline = std::min(all[0].at(k).rmse[static_cast<std::size_t>(q)],
+                                              all[1].at(k).rmse[static_cast<std::size_t>(q)]);
+        if (!(all[m].at(k).rmse[static_cast<std::size_t>(q)] < best_baseline))
+          worse += std::string(worse.empty() ? "" : ", ") +
+                   data::metric_name(static_cast<data::Metric>(q));
+      }
+      const double best_nmse = std::min(all[0].at(k).change_nmse, all[1].at(k).change_nmse);
+      if (!(all[m].at(k).change_nmse < best_nmse))
+        worse += std::string(worse.empty() ? "" : ", ") + "change_nmse";
+      all_beat = all_beat && worse.empty();
+      md += "* " + all[m].name + ", k = " + std::to_string(k) + ": " +
+            (worse.empty() ? std::string("beats both baselines on every metric")
+                           : "NOT better than the best baseline on: " + worse) +
+            "\n";
+    }
+  }
+  // Per-terrain breakdown (k = 1 and 5).
+  for (std::size_t label = 0; label < terrains.size(); ++label) {
+    const auto& ids = test_of_terrain[static_cast<int>(label)];
+    const std::vector<data::Evaluation> ev = evaluate_all(ids);
+    for (int k : {1, 5})
+      md += "\n" + terrains[label] + ", " + std::to_string(ids.size()) +
+            " held-out rollouts, k = " + std::to_string(k) + ":\n\n" +
+            data::evaluation_table(ev, k);
+  }
+  char tail[256];
+  std::snprintf(tail, sizeof tail,
+                "\nTraining %.0f s, evaluation %.1f s, total %.0f s. All learned models beat "
+                "both baselines at k = 1 and 5 on every metric: %s\n",
+                train_seconds, since(t0), since(t_all), all_beat ? "yes" : "no");
+  md += tail;
+  std::fputs(md.c_str(), stdout);
+  if (!o.markdown.empty()) {
+    std::ofstream out(o.markdown);
+    out << md;
+  }
+  return 0;
+}

@@ -1,0 +1,16 @@
+# Unit tests for roachlab_data.
+# The external-readability test runs Debian's python3 (python3-numpy) on a written data set.
+find_program(ROACHLAB_DATA_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT ROACHLAB_DATA_PYTHON3)
+  find_program(ROACHLAB_DATA_PYTHON3 NAMES python3)
+endif()
+
+roachlab_add_gtest(data_dataset_test SOURCES test_dataset.cpp LIBS roachlab_data LABELS unit)
+target_compile_definitions(data_dataset_test PRIVATE
+                           ROACHLAB_DATA_PYTHON3="${ROACHLAB_DATA_PYTHON3}")
+roachlab_add_gtest(data_lab_import_test SOURCES test_lab_import.cpp LIBS roachlab_data
+                   LABELS unit)
+roachlab_add_gtest(data_collection_test SOURCES test_collection.cpp LIBS roachlab_data
+                   LABELS unit)
+roachlab_add_gtest(data_evaluation_test SOURCES test_evaluation.cpp LIBS roachlab_data
+                   LABELS unit)

@@ -1,0 +1,201 @@
+// Random policy, telemetry conversion and lockstep collection in the simulator.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <mutex>
+#include <set>
+
+#include "roachlab/data/collection.hpp"
+
+using namespace roachlab;
+
+namespace {
+
+state::State at(double x, double y, double yaw) {
+  state::State s{};
+  s[state::kX] = x;
+  s[state::kY] = y;
+  s[state::kCosYaw] = std::cos(yaw);
+  s[state::kSinYaw] = std::sin(yaw);
+  return s;
+}
+
+}  // namespace
+
+TEST(DataRandomPolicy, UniformInsideTheCircle) {
+  data::RandomPolicySettings p;
+  p.min_rev_s = 2.0;
+  p.max_rev_s = 9.0;
+  data::RandomPolicy policy(p, 7);
+  double lo = 1e9, hi = -1e9, sum = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    int steering = 99;
+    const state::Action a = policy.next(at(0.3, -0.2, 1.0), &steering);
+    ASSERT_EQ(steering, 0);
+    for (double v : a) {
+      ASSERT_GE(v, 2.0);
+      ASSERT_LE(v, 9.0);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      sum += v;
+    }
+  }
+  EXPECT_LT(lo, 2.01);
+  EXPECT_GT(hi, 8.99);
+  EXPECT_NEAR(sum / (2 * n), 5.5, 0.05);
+}
+
+TEST(DataRandomPolicy, SteersBackOutsideTheCircle) {
+  data::RandomPolicySettings p;
+  p.min_rev_s = 2.0;
+  p.max_rev_s = 9.0;
+  const double band = 100.0 / 65.536;
+  data::RandomPolicy policy(p, 3);
+  // At (1, 0) facing +y: the centre is to the robot's left (behind-left) -> turn left:
+  // left slow in [min, min + band], right fast in [max - band, max].
+  for (int i = 0; i < 1000; ++i) {
+    int steering = 0;
+    const state::Action a = policy.next(at(1.0, 0.0, M_PI / 2), &steering);
+    ASSERT_EQ(steering, +1);
+    ASSERT_GE(a[0], 2.0);
+    ASSERT_LE(a[0], 2.0 + band);
+    ASSERT_GE(a[1], 9.0 - band);
+    ASSERT_LE(a[1], 9.0);
+  }
+  // Facing -y at the same place: the centre is to the right -> mirrored.
+  for (int i = 0; i < 1000; ++i) {
+    int steering = 0;
+    const state::Action a = policy.next(at(1.0, 0.0, -M_PI / 2), &steering);
+    ASSERT_EQ(steering, -1);
+    ASSERT_GE(a[0], 9.0 - band);
+    ASSERT_LE(a[1], 2.0 + band);
+  }
+  EXPECT_THROW(data::RandomPolicy(data::RandomPolicySettings{9.0, 2.0}, 1), std::invalid_argument);
+}
+
+TEST(DataTelemetryToSample, UnwrapsCountersAndScales) {
+  data::TelemetryToSample conv;
+  sim::RobotTelemetry raw;
+  raw.posL = 2147483000;  // near the int32 limit
+  raw.posR = -65536;
+  raw.gyroZ = 164;  // 10 deg/s
+  raw.bemfL = 1024;
+  raw.vBatt = 930;
+  raw.time_us = 1000000;
+  state::TelemetrySample a = conv.convert(raw);
+  EXPECT_NEAR(a.crank_right_rad, -2 * M_PI, 1e-12);
+  EXPECT_NEAR(a.gyro_z, 10 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(a.bemf_left_v, 3.3, 1e-12);
+  EXPECT_NEAR(a.battery_v, 4.2, 1e-12);
+  EXPECT_DOUBLE_EQ(a.t, 1.0);
+  raw.posL = static_cast<std::int32_t>(2147483000u + 65536u * 2u);  // wrapped past INT32_MAX
+  const state::TelemetrySample b = conv.convert(raw);
+  EXPECT_NEAR(b.crank_left_rad - a.crank_left_rad, 4 * M_PI, 1e-9);
+}
+
+TEST(DataCollection, LockstepRolloutsAreConsistentAndThreadIndependent) {
+  data::CollectionSettings cs;
+  cs.sim.arena = sim::ArenaConfig::uniform(sim::Terrain::kStyrofoam);
+  cs.rollouts = 6;
+  cs.steps = 30;
+  cs.seed = 11;
+  cs.first_rollout_id = 500;
+  cs.feature_dim = 2;
+  cs.feature_extractor = "test";
+  std::mutex m;
+  std::set<int> threads_seen;
+  cs.features = [&](const data::RolloutStart& r) {
+    std::lock_guard<std::mutex> lock(m);
+    threads_seen.insert(r.thread);
+    EXPECT_NE(r.simulator, nullptr);
+    return std::vector<float>{static_cast<float>(r.rollout_id), 0.5f};
+  };
+  std::size_t callbacks = 0;
+  cs.on_rollout = [&](const data::Dataset& d) {
+    ++callbacks;
+    EXPECT_EQ(d.size(), 30u);
+  };
+  data::CollectionReport rep;
+  cs.threads = 2;
+  const data::Dataset two = data::collect(cs, &rep);
+  cs.threads = 1;
+  cs.on_rollout = nullptr;
+  const data::Dataset one = data::collect(cs);
+  EXPECT_EQ(callbacks, 6u);
+  EXPECT_EQ(threads_seen.size(), 2u);
+  ASSERT_EQ(rep.rollouts, 6u);
+  ASSERT_EQ(two.size(), 180u);
+  EXPECT_EQ(two.states, one.states);  // same seeds per rollout, any thread count
+  EXPECT_EQ(two.actions, one.actions);
+  EXPECT_EQ(data::transition_rows(two).size(), 6u * 29u);
+
+  const double band_lo = cs.policy.min_rev_s, band_hi = cs.policy.max_rev_s;
+  for (const auto& r : data::rollout_ranges(two)) {
+    EXPECT_GE(r.id, 500);
+    EXPECT_LT(r.id, 506);
+    const state::State& s0 = two.states[r.begin];
+    EXPECT_LE(std::hypot(s0[state::kX], s0[state::kY]), cs.start_radius + 0.05);
+    EXPECT_NEAR(std::hypot(s0[state::kVx], s0[state::kVy]), 0.0, 0.1);  // starts at rest
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      EXPECT_EQ(two.terrain[i], 1);  // styrofoam
+      EXPECT_EQ(two.features_of(i)[0], static_cast<float>(r.id));
+      EXPECT_NEAR(two.t[i], 0.1 * two.step[i], 1e-9);
+      for (double a : two.actions[i]) {
+        EXPECT_GE(a, band_lo);
+        EXPECT_LE(a, band_hi);
+      }
+      const state::State& s = two.states[i];
+      EXPECT_NEAR(s[state::kCosYaw] * s[state::kCosYaw] + s[state::kSinYaw] * s[state::kSinYaw],
+                  1.0, 1e-9);
+      EXPECT_GT(s[state::kVbat], 3.0);
+      EXPECT_LT(s[state::kVbat], 4.3);
+      if (i > r.begin) {
+        // Velocity is the finite difference of the positions over the 0.1 s step.
+        const state::State& p = two.states[i - 1];
+        EXPECT_NEAR(s[state::kVx], (s[state::kX] - p[state::kX]) / 0.1, 1e-6);
+        EXPECT_NEAR(s[state::kVy], (s[state::kY] - p[state::kY]) / 0.1, 1e-6);
+      }
+    }
+    // The robot walks: the crank rate follows the setpoint of the previous step (PID tracking).
+    double sum_ratio = 0;
+    int n = 0;
+    for (std::size_t i = r.begin + 5; i < r.end; ++i) {
+      sum_ratio += two.states[i][state::kCrankRateL] / (2 * M_PI * two.actions[i - 1][0]);
+      ++n;
+    }
+    EXPECT_GT(sum_ratio / n, 0.6);
+    EXPECT_LT(sum_ratio / n, 1.3);
+  }
+}
+
+TEST(DataCollection, SteerBackKeepsTheRobotNearTheCircle) {
+  // Small circle: most steps are outside it, the heuristic must act and turn the robot around.
+  data::CollectionSettings cs;
+  cs.rollouts = 4;
+  cs.steps = 50;
+  cs.policy.circle_radius = 0.1;
+  cs.policy.min_rev_s = 4.0;
+  cs.policy.max_rev_s = 12.0;
+  cs.start_radius = 0.3;
+  data::CollectionReport rep;
+  const data::Dataset ds = data::collect(cs, &rep);
+  ASSERT_EQ(rep.rollouts, 4u);
+  EXPECT_GT(rep.steered_steps, 100u);
+  for (const auto& r : data::rollout_ranges(ds)) {
+    double max_dist = 0;
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      max_dist = std::max(max_dist, std::hypot(ds.states[i][state::kX], ds.states[i][state::kY]));
+    EXPECT_LT(max_dist, 1.2) << "rollout " << r.id << " wandered off";
+  }
+}
+
+TEST(DataCollection, BadSettingsThrow) {
+  data::CollectionSettings cs;
+  cs.rollouts = 1;
+  cs.feature_dim = 3;  // no callback
+  EXPECT_THROW(data::collect(cs), std::invalid_argument);
+  cs.feature_dim = 0;
+  cs.steps = 0;
+  EXPECT_THROW(data::collect(cs), std::invalid_argument);
+}
