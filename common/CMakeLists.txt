@@ -12,3 +12,5 @@ add_subdirectory(sim)       # roachlab_sim: MuJoCo VelociRoACH + firmware, locks
 add_subdirectory(twin)      # roachlab_twin: wire-level emulations of the robot radio, NatNet, camera
 add_subdirectory(vision)    # roachlab_vision: terrain features
 add_subdirectory(learning)  # roachlab_learning: dynamics models and training
+add_subdirectory(planning)  # roachlab_planning: paths, cost, MPC and baseline controllers
+add_subdirectory(data)      # roachlab_data: datasets, import, collection, evaluation

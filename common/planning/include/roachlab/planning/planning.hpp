@@ -1,0 +1,10 @@
+// Umbrella header of roachlab_planning.
+#pragma once
+
+#include "roachlab/planning/baselines.hpp"
+#include "roachlab/planning/controller.hpp"
+#include "roachlab/planning/cost.hpp"
+#include "roachlab/planning/motion_model.hpp"
+#include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/paths.hpp"
+#include "roachlab/planning/runner.hpp"

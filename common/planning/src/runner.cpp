@@ -1,0 +1,124 @@
+#include "roachlab/planning/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace roachlab::planning {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+state::PoseSample pose_from_ground_truth(const sim::GroundTruth& g) {
+  state::PoseSample p;
+  p.t = g.time;
+  p.x = g.position[0];
+  p.y = g.position[1];
+  p.z = g.position[2];
+  p.qw = g.quaternion[0];
+  p.qx = g.quaternion[1];
+  p.qy = g.quaternion[2];
+  p.qz = g.quaternion[3];
+  p.valid = true;
+  return p;
+}
+
+state::TelemetrySample telemetry_from_robot(const sim::RobotTelemetry& r, const SensorScales& s) {
+  const double gyro = kPi / 180.0 / s.gyro_lsb_per_deg_s;
+  state::TelemetrySample t;
+  t.crank_left_rad = sim::counts_to_rad(r.posL);
+  t.crank_right_rad = sim::counts_to_rad(r.posR);
+  t.gyro_x = r.gyroX * gyro;
+  t.gyro_y = r.gyroY * gyro;
+  t.gyro_z = r.gyroZ * gyro;
+  t.bemf_left_v = r.bemfL * s.bemf_v_per_count;
+  t.bemf_right_v = r.bemfR * s.bemf_v_per_count;
+  t.battery_v = r.vBatt * s.battery_v_per_count;
+  t.t = r.time_us * 1e-6;
+  return t;
+}
+
+std::int32_t setpoint_counts_per_ms(double rev_per_s) {
+  return static_cast<std::int32_t>(std::lround(rev_per_s * sim::kCountsPerMsPerHz));
+}
+
+ArenaBounds arena_bounds(const sim::ArenaConfig& a) {
+  const double hx = 0.5 * a.nx * a.cell_size;
+  const double hy = 0.5 * a.ny * a.cell_size;
+  return {-hx, hx, -hy, hy};
+}
+
+RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Task& task,
+                          const RunSettings& settings) {
+  if (settings.max_steps < 0 || settings.settle_steps < 0 || !(settings.control_period > 0.0))
+    throw std::invalid_argument("runner: bad settings");
+  RunResult r;
+  sim.reset(settings.sim_seed, settings.start);
+  controller.reset();
+  state::StateAssembler assembler;
+  PathTracker tracker(task.path, settings.finish_tolerance);
+  r.states.reserve(static_cast<std::size_t>(settings.max_steps) + 1);
+  r.trajectory.reserve(r.states.capacity());
+
+  for (int k = 0; k < settings.settle_steps; ++k) {
+    assembler.update(pose_from_ground_truth(sim.ground_truth()),
+                     telemetry_from_robot(sim.telemetry(), settings.scales));
+    sim.stop_motors();
+    sim.advance(settings.control_period);
+  }
+
+  ControlInput in;
+  in.task = &task;
+  in.conditioning = settings.conditioning;
+  ControlOutput out;
+  state::Action executing{0.0, 0.0};  // what the robot runs in the coming interval
+  state::Action pending{0.0, 0.0};    // latency: decided last step, takes effect now
+
+  for (int step = 0;; ++step) {
+    const sim::GroundTruth truth = sim.ground_truth();
+    r.diverged = r.diverged || truth.diverged;
+    const auto s = assembler.update(pose_from_ground_truth(truth),
+                                    telemetry_from_robot(sim.telemetry(), settings.scales));
+    if (!s)
+      throw std::logic_error("runner: the simulator pose was rejected");
+    r.states.push_back(*s);
+    r.trajectory.push_back({(*s)[state::kX], (*s)[state::kY], state::yaw_of(*s)});
+    tracker.update((*s)[state::kX], (*s)[state::kY]);
+    r.segments.push_back(tracker.segment());
+    if (tracker.finished())
+      r.finished = true;
+    if (settings.arena &&
+        off_arena(*settings.arena, (*s)[state::kX], (*s)[state::kY], settings.arena_margin))
+      r.left_arena = true;
+    if ((r.finished && settings.stop_when_finished) || r.left_arena || step >= settings.max_steps ||
+        r.diverged)
+      break;
+
+    in.state = *s;
+    in.segment = tracker.segment();
+    in.step = step;
+    in.executing = settings.command_latency ? pending : executing;
+    const auto t0 = std::chrono::steady_clock::now();
+    controller.act(in, out);
+    r.planning_seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    r.actions.push_back(out.action);
+
+    state::Action apply = out.action;
+    if (settings.command_latency) {
+      apply = pending;
+      pending = out.action;
+    }
+    executing = apply;
+    r.applied.push_back(apply);
+    sim.set_velocity_setpoint(setpoint_counts_per_ms(apply[0]), setpoint_counts_per_ms(apply[1]));
+    sim.advance(settings.control_period);
+    ++r.steps;
+  }
+  sim.stop_motors();
+  r.cost = executed_path_cost(task.path, r.trajectory, task.weights);
+  return r;
+}
+
+}  // namespace roachlab::planning

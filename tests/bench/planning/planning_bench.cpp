@@ -1,0 +1,116 @@
+// Planning-step benchmarks (docs/planner.md "Measured figures"). Single thread: the model's
+// OpenMP chunking is set to 1 thread and Eigen is single-threaded (EIGEN_DONT_PARALLELIZE).
+//   BM_PlanStep/N/folded/fix_first   one RandomShootingMpc::act with the default image-
+//                                    conditioned model (paper Fig. 3 sizes), H = 5
+//   BM_Sgemm/n                       Eigen float GEMM n x n x n: the core's practical peak
+//   BM_CostOnly/N                    the critic alone (score_candidates), H = 5
+// Counters: model_flop (model FLOPs per step), GFLOPs (model FLOPs / time).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "roachlab/learning/model.hpp"
+#include "roachlab/planning/planning.hpp"
+
+using namespace roachlab;
+
+namespace {
+
+const learning::ImageConditionedModel& image_model() {
+  static const learning::ImageConditionedModel m{learning::ImageModelSettings{}};
+  return m;
+}
+
+state::State start_state() {
+  state::State s{};
+  s[state::kCosRoll] = s[state::kCosPitch] = s[state::kCosYaw] = 1.0;
+  s[state::kCosCrankL] = s[state::kCosCrankR] = 1.0;
+  s[state::kVbat] = 3.9;
+  s[state::kVx] = 0.2;
+  return s;
+}
+
+void BM_PlanStep(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const bool fold = st.range(1) != 0;
+  const bool fix_first = st.range(2) != 0;
+  planning::LearnedModelOptions mo;
+  mo.fold = fold;
+  mo.threads = 1;
+  planning::MpcSettings ms;
+  ms.samples = n;
+  ms.horizon = 5;
+  ms.fix_first_action = fix_first;
+  planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(image_model(), mo),
+                                  ms);
+  const planning::Task task = planning::make_task(planning::PathKind::kZigzag);
+  planning::ControlInput in;
+  in.state = start_state();
+  in.task = &task;
+  in.executing = {5.0, 5.0};
+  in.conditioning = learning::Vector::Constant(6, 0.5f);
+  planning::ControlOutput out;
+  mpc.act(in, out);  // warm-up: fold, workspace shapes
+  for (auto _ : st) {
+    mpc.act(in, out);
+    benchmark::DoNotOptimize(out.action);
+  }
+  const double flop = mpc.model_flops_per_step();
+  st.counters["model_flop"] = flop;
+  st.counters["GFLOPs"] =
+      benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Sgemm(benchmark::State& st) {
+  const Eigen::Index n = st.range(0);
+  Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n);
+  Eigen::MatrixXf c(n, n);
+  for (auto _ : st) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  const double flop =
+      2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
+  st.counters["GFLOPs"] =
+      benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_CostOnly(benchmark::State& st) {
+  const Eigen::Index n = st.range(0);
+  planning::RolloutPoints pts;
+  pts.resize(n, 5);
+  pts.x.setRandom();
+  pts.y.setRandom();
+  pts.cos_yaw.setRandom();
+  pts.sin_yaw.setRandom();
+  planning::CandidateCosts costs;
+  costs.resize(n);
+  const planning::Task task = planning::make_task(planning::PathKind::kZigzag);
+  for (auto _ : st) {
+    planning::score_candidates(task.path, 0, task.weights, pts, costs);
+    benchmark::DoNotOptimize(costs.total.data());
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_PlanStep)
+    ->ArgNames({"N", "folded", "fix_first"})
+    ->Args({500, 1, 1})
+    ->Args({500, 0, 1})
+    ->Args({500, 1, 0})
+    ->Args({500, 0, 0})
+    ->Args({2000, 1, 1})
+    ->Args({2000, 0, 1})
+    ->Args({5000, 1, 1})
+    ->Args({5000, 0, 1})
+    ->Args({10000, 1, 1})
+    ->Args({10000, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_Sgemm)->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CostOnly)->Arg(500)->Arg(10000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,14 @@
+# Unit tests of roachlab_planning (ctest -L unit; each well under 30 s).
+set(planning_test_libs roachlab_planning roachlab_learning_avx512_gcc12_workaround)
+roachlab_add_gtest(planning_paths_test SOURCES test_paths.cpp LIBS ${planning_test_libs}
+                   LABELS unit)
+roachlab_add_gtest(planning_cost_test SOURCES test_cost.cpp LIBS ${planning_test_libs}
+                   LABELS unit)
+roachlab_add_gtest(planning_mpc_test SOURCES test_mpc.cpp LIBS ${planning_test_libs}
+                   LABELS unit)
+roachlab_add_gtest(planning_baselines_test SOURCES test_baselines.cpp LIBS ${planning_test_libs}
+                   LABELS unit)
+# Runs the simulator: the differential drive and a quickly trained MPC on the straight path
+# (about 5 s in all).
+roachlab_add_gtest(planning_runner_test SOURCES test_runner.cpp LIBS ${planning_test_libs}
+                   LABELS unit TIMEOUT 60)

@@ -1,0 +1,308 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "roachlab/learning/model.hpp"
+#include "roachlab/planning/mpc.hpp"
+#include "unicycle_model.hpp"
+
+namespace rp = roachlab::planning;
+namespace rl = roachlab::learning;
+namespace rs = roachlab::state;
+using planning_test::pose_state;
+using planning_test::UnicycleModel;
+
+// Counts operator new calls (the MPC's hot loop must not allocate; Eigen's own buffers go
+// through malloc and are not counted here).
+// GCC sees free() on a pointer "from operator new"; here operator new is malloc by definition.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<long> g_news{0};
+void* operator new(std::size_t n) {
+  ++g_news;
+  if (void* p = std::malloc(n ? n : 1))
+    return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+#pragma GCC diagnostic pop
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+rp::RandomShootingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullptr) {
+  auto m = std::make_unique<UnicycleModel>();
+  if (raw)
+    *raw = m.get();
+  return rp::RandomShootingMpc(std::move(m), s);
+}
+
+rp::ControlInput input(const rp::Task& task, const rs::State& s, int segment = 0) {
+  rp::ControlInput in;
+  in.state = s;
+  in.task = &task;
+  in.segment = segment;
+  return in;
+}
+
+}  // namespace
+
+// With a carpet-like turn rate (0.25 rad/s per rev/s of L - R) a 0.4 s horizon with the
+// heading weight 5 barely turns toward the path (turning costs heading error before the distance
+// drops, docs/planner.md "Cost"); these tests plan over H = 8 with the paper's weights.
+TEST(PlanningMpc, TurnsTowardTheStraightPath) {
+  rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  task.weights = rp::kPaperWeights;
+  rp::MpcSettings ms;
+  ms.horizon = 8;
+  auto mpc = unicycle_mpc(ms);
+  // Left of the path: turn right (left legs faster).
+  auto out = mpc.act(input(task, pose_state(0.2, 0.3, 0.0)));
+  EXPECT_GT(out.action[0] - out.action[1], 1.0);
+  // Right of the path: turn left.
+  out = mpc.act(input(task, pose_state(0.2, -0.3, 0.0)));
+  EXPECT_GT(out.action[1] - out.action[0], 1.0);
+  // On the path and aligned: go straight and fast (progress is rewarded).
+  out = mpc.act(input(task, pose_state(0.2, 0.0, 0.0)));
+  EXPECT_LT(std::abs(out.action[0] - out.action[1]), 2.0);
+  double mean_rate = 0.0;
+  for (const auto& a : out.sequence)
+    mean_rate += 0.5 * (a[0] + a[1]) / static_cast<double>(out.sequence.size());
+  // Progress is rewarded, but weakly over 0.8 s (10 x 0.03 m per rev/s): faster than the
+  // uniform mean of 5.5 rev/s, and far cheaper than the average candidate.
+  EXPECT_GT(mean_rate, 5.5);
+  EXPECT_LT(out.cost, mpc.candidate_costs().total.mean() - 5.0);
+  ASSERT_EQ(out.sequence.size(), 8u);
+  ASSERT_EQ(out.predicted.size(), 8u);
+  for (std::size_t h = 0; h < 8; ++h)
+    EXPECT_LT(std::abs(out.predicted[h].y), 0.05);
+  EXPECT_EQ(out.sequence[0], out.action);
+  EXPECT_GT(out.predicted[7].x, 0.2);
+  EXPECT_LT(out.cost_progress, 0.0);
+  EXPECT_NEAR(out.cost,
+              task.weights.fp * out.cost_distance + task.weights.ff * out.cost_progress +
+                  task.weights.fh * out.cost_heading,
+              1e-9);
+}
+
+TEST(PlanningMpc, ClosedLoopFollowsStraightAndLeftPaths) {
+  UnicycleModel plant;
+  for (auto kind : {rp::PathKind::kStraight, rp::PathKind::kLeft}) {
+    const rp::Pose2 start{0.5, -0.25, 0.4};
+    rp::Task task = rp::make_task(kind, start, 0.5);
+    task.weights = rp::kPaperWeights;
+    rp::MpcSettings ms;
+    ms.horizon = 8;
+    auto mpc = unicycle_mpc(ms);
+    rp::PathTracker tracker(task.path);
+    // Start 0.15 m off the path and 0.3 rad off its heading.
+    rs::State s = pose_state(start.x - 0.15 * std::sin(start.yaw),
+                             start.y + 0.15 * std::cos(start.yaw), start.yaw + 0.3);
+    double late_distance = 0.0;
+    const int steps = kind == rp::PathKind::kStraight ? 60 : 120;
+    for (int k = 0; k < steps; ++k) {
+      tracker.update(s[rs::kX], s[rs::kY]);
+      const auto out = mpc.act(input(task, s, tracker.segment()));
+      s = plant.step(s, out.action);
+      if (k >= steps / 2)
+        late_distance = std::max(late_distance, tracker.distance());
+    }
+    EXPECT_LT(late_distance, 0.05) << rp::path_kind_name(kind);
+    if (kind == rp::PathKind::kLeft) {
+      EXPECT_GE(tracker.segment(), 3);  // went round the corner onto the (2, y) leg
+    }
+  }
+}
+
+TEST(PlanningMpc, FixFirstActionUsesTheExecutingAction) {
+  rp::MpcSettings ms;
+  ms.horizon = 5;
+  ms.fix_first_action = true;
+  UnicycleModel* model = nullptr;
+  auto mpc = unicycle_mpc(ms, &model);
+  const rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  auto in = input(task, pose_state(0.3, 0.2, 0.1));
+  in.executing = {3.0, 7.0};
+  const Eigen::Index before = model->columns;
+  const auto out = mpc.act(in);
+  // Every candidate starts with the executing action; the second action of the best is sent.
+  const auto& a0 = mpc.candidate_actions(0);
+  EXPECT_TRUE((a0.row(0).array() == 3.0f).all());
+  EXPECT_TRUE((a0.row(1).array() == 7.0f).all());
+  ASSERT_EQ(out.sequence.size(), 5u);
+  EXPECT_EQ(out.sequence[0], (rs::Action{3.0, 7.0}));
+  EXPECT_EQ(out.action, out.sequence[1]);
+  EXPECT_NE(out.action, out.sequence[0]);
+  // The first predicted point is the executing action applied to the current state, computed
+  // once (1 column) and shared: 1 + 4 N columns in all.
+  const rs::State first = UnicycleModel().step(in.state, in.executing);
+  EXPECT_NEAR(out.predicted[0].x, first[rs::kX], 1e-6);
+  EXPECT_NEAR(out.predicted[0].y, first[rs::kY], 1e-6);
+  EXPECT_EQ(model->columns - before, 1 + 4 * ms.samples);
+  const auto& pts = mpc.rollout_points();
+  EXPECT_TRUE((pts.x.col(0).array() == pts.x(0, 0)).all());
+
+  // Without it the first action is sampled and sent.
+  auto plain = unicycle_mpc();
+  const auto o2 = plain.act(in);
+  EXPECT_EQ(o2.action, o2.sequence[0]);
+  EXPECT_FALSE((plain.candidate_actions(0).row(0).array() == 3.0f).all());
+}
+
+TEST(PlanningMpc, SamplesWithinBoundsAndReproducible) {
+  rp::MpcSettings ms;
+  ms.left = {3.0, 4.0};
+  ms.right = {6.0, 8.0};
+  ms.seed = 7;
+  auto a = unicycle_mpc(ms);
+  auto b = unicycle_mpc(ms);
+  const rp::Task task = rp::make_task(rp::PathKind::kZigzag);
+  const auto in = input(task, pose_state(0.1, 0.05, 0.7));
+  const auto oa = a.act(in);
+  const auto ob = b.act(in);
+  EXPECT_EQ(oa.action, ob.action);
+  for (int h = 0; h < ms.horizon; ++h) {
+    const auto& m = a.candidate_actions(h);
+    EXPECT_GE(m.row(0).minCoeff(), 3.0f);
+    EXPECT_LE(m.row(0).maxCoeff(), 4.0f);
+    EXPECT_GE(m.row(1).minCoeff(), 6.0f);
+    EXPECT_LE(m.row(1).maxCoeff(), 8.0f);
+    EXPECT_GT(m.row(0).maxCoeff() - m.row(0).minCoeff(), 0.9f);  // spread over the range
+    EXPECT_TRUE((m.array() == b.candidate_actions(h).array()).all());
+  }
+  const rl::Matrix first = a.candidate_actions(0);
+  a.act(in);
+  EXPECT_FALSE((a.candidate_actions(0).array() == first.array()).all());  // new draws
+  a.reset();
+  a.act(in);
+  EXPECT_TRUE((a.candidate_actions(0).array() == first.array()).all());  // restarted
+  ms.seed = 8;
+  auto c = unicycle_mpc(ms);
+  c.act(in);
+  EXPECT_FALSE((c.candidate_actions(0).array() == first.array()).all());
+}
+
+TEST(PlanningMpc, BestCandidateHasTheLowestCost) {
+  auto mpc = unicycle_mpc();
+  const rp::Task task = rp::make_task(rp::PathKind::kRight);
+  const auto out = mpc.act(input(task, pose_state(0.4, 0.1, -0.2)));
+  const auto& c = mpc.candidate_costs();
+  EXPECT_DOUBLE_EQ(out.cost, c.total.minCoeff());
+  EXPECT_DOUBLE_EQ(c.total[mpc.best_candidate()], out.cost);
+  EXPECT_EQ(out.action[0], mpc.candidate_actions(0)(0, mpc.best_candidate()));
+}
+
+TEST(PlanningMpc, NoOperatorNewInTheHotLoop) {
+  rp::MpcSettings ms;
+  ms.horizon = 5;
+  ms.fix_first_action = true;
+  auto mpc = unicycle_mpc(ms);
+  const rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  auto in = input(task, pose_state(0.1, 0.1, 0.0));
+  rp::ControlOutput out;
+  mpc.act(in, out);  // sizes the output once
+  const long before = g_news.load();
+  for (int k = 0; k < 5; ++k)
+    mpc.act(in, out);
+  EXPECT_EQ(g_news.load() - before, 0);
+}
+
+TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
+  rp::MpcSettings ms;
+  ms.horizon = 1;
+  ms.fix_first_action = true;
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.samples = 0;
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.left = {5.0, 4.0};
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  EXPECT_THROW(rp::RandomShootingMpc(nullptr, {}), std::invalid_argument);
+  auto mpc = unicycle_mpc();
+  EXPECT_THROW(mpc.act(rp::ControlInput{}), std::invalid_argument);
+}
+
+namespace {
+
+// A default-size image-conditioned model with random weights and output statistics that keep
+// the predicted changes small (so the cost separates the candidates).
+rl::ImageConditionedModel small_step_image_model() {
+  rl::ImageConditionedModel m{rl::ImageModelSettings{}};
+  rl::Vector out_mean = rl::Vector::Zero(24), out_std = rl::Vector::Constant(24, 0.01f);
+  out_mean[rs::kX] = 0.02f;
+  m.set_normalizers(rl::Normalizer::identity(23), rl::Normalizer(out_mean, out_std));
+  return m;
+}
+
+}  // namespace
+
+TEST(PlanningMpc, FoldedAndUnfoldedChooseIdenticalActions) {
+  const rl::ImageConditionedModel model = small_step_image_model();
+  rp::MpcSettings ms;
+  ms.horizon = 5;
+  ms.fix_first_action = true;
+  ms.seed = 3;
+  auto folded_model = std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{});
+  rp::LearnedMotionModel* folded_raw = folded_model.get();
+  rp::RandomShootingMpc folded(std::move(folded_model), ms);
+  rp::RandomShootingMpc unfolded(
+      std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{false, 1}), ms);
+  EXPECT_TRUE(folded_raw->folding());
+  const rp::Task task = rp::make_task(rp::PathKind::kZigzag);
+  rs::State s = pose_state(0.0, 0.0, 0.5);
+  rp::ControlInput in = input(task, s);
+  in.conditioning = rl::Vector::Constant(6, 0.3f);
+  in.conditioning[5] = 1.0f;
+  for (int k = 0; k < 6; ++k) {
+    const auto a = folded.act(in);
+    const auto b = unfolded.act(in);
+    EXPECT_EQ(a.action, b.action) << "step " << k;
+    EXPECT_NEAR(a.cost, b.cost, 1e-3 * (1.0 + std::abs(b.cost))) << "step " << k;
+    in.executing = a.action;
+    in.state[rs::kX] = a.predicted[0].x;  // move on along the plan
+    in.state[rs::kY] = a.predicted[0].y;
+    in.state[rs::kCosYaw] = std::cos(a.predicted[0].yaw);
+    in.state[rs::kSinYaw] = std::sin(a.predicted[0].yaw);
+  }
+  EXPECT_EQ(folded_raw->folds(), 1);  // constant features: folded once
+  in.conditioning[0] = -0.2f;
+  const auto a = folded.act(in);
+  const auto b = unfolded.act(in);
+  EXPECT_EQ(a.action, b.action);
+  EXPECT_EQ(folded_raw->folds(), 2);
+  // Features are required for a conditioned model.
+  in.conditioning.resize(0);
+  EXPECT_THROW(folded.act(in), std::invalid_argument);
+  EXPECT_GT(folded_raw->flops_per_column(), 0.0);
+  EXPECT_LT(folded_raw->flops_per_column(),
+            rp::LearnedMotionModel(model, {false, 1}).flops_per_column() / 4);
+}
+
+TEST(PlanningMpc, LearnedModelPredictsTheModelsRawDeltas) {
+  rl::PlainModelSettings ps;
+  ps.hidden = {16};
+  const rl::PlainModel plain(ps);
+  rp::LearnedMotionModel lm(plain);
+  lm.reserve(8);
+  lm.begin_step(rl::Matrix());
+  const rl::Matrix s = rl::Matrix::Random(24, 8), a = rl::Matrix::Random(2, 8);
+  rl::Matrix d(24, 8), d1(24, 1);
+  lm.predict(s, a, d);
+  const rl::Matrix ref = plain.predict(s, a);
+  EXPECT_TRUE(d.isApprox(ref, 1e-6f));
+  lm.predict(s.col(2), a.col(2), d1);  // single column (fix_first_action's first step)
+  EXPECT_TRUE(d1.col(0).isApprox(ref.col(2), 1e-6f));
+  EXPECT_FALSE(lm.folding());
+  EXPECT_DOUBLE_EQ(lm.flops_per_column(), 2.0 * (16 * 23 + 24 * 16));
+}
