@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "learning_verbs.hpp"
 #include "roachlab/core/time.hpp"
 #include "roachlab/dds/describe.hpp"
 #include "roachlab/dds/participant.hpp"
@@ -208,6 +209,9 @@ int main(int argc, char** argv) {
   drive_cmd->add_option("--wait-ms", drive_opts.wait_ms, "Wait this long for a gateway")
       ->capture_default_str();
 
+  std::vector<roachlab::cli::Verb> verbs;
+  roachlab::cli::add_learning_verbs(cli, verbs);
+
   app.set_default_log_level("warn");
   if (auto rc = app.parse(argc, argv))
     return *rc;
@@ -220,6 +224,10 @@ int main(int argc, char** argv) {
       return drive(app, drive_opts);
     if (status_cmd->parsed())
       return status(app, status_wait_ms, status_counters);
+    for (const auto& v : verbs) {
+      if (v.command->parsed())
+        return v.run();
+    }
     if (version_cmd->parsed()) {
       std::cout << "roachlab " << ROACHLAB_VERSION << "\n";
       return 0;

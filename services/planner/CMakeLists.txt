@@ -1,0 +1,2 @@
+add_executable(planner main.cpp planner_node.cpp)
+target_link_libraries(planner PRIVATE roachlab_planning roachlab_runtime roachlab_warnings)

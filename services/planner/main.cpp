@@ -1,0 +1,66 @@
+// planner: learned-model MPC (or the differential-drive baseline, or the random exploration
+// policy) following a path at 10 Hz: RigidBodyPose + RobotTelemetry + TerrainFeatures + PathSpec
+// -> MotorCommand + PlannerStatus.
+#include "planner_node.hpp"
+
+int main(int argc, char** argv) {
+  roachlab::runtime::ServiceApp app("planner",
+                                    "planner: path following at 10 Hz (MPC, differential drive, "
+                                    "explore, stop)");
+  roachlab::plannersvc::PlannerConfig cfg;
+  auto& cli = app.cli();
+  double arena = 4.0;
+  cli.add_option("--mode", cfg.mode, "mpc, diff (differential drive), explore or stop")
+      ->check(CLI::IsMember({"mpc", "diff", "explore", "stop"}))
+      ->capture_default_str();
+  cli.add_option("--model", cfg.model_path, "Trained dynamics model (mode mpc)");
+  cli.add_option("--path", cfg.path,
+                 "straight, left, right, zigzag (relative to the start pose) or none (wait for a "
+                 "PathSpec)")
+      ->check(CLI::IsMember({"straight", "left", "right", "zigzag", "none"}))
+      ->capture_default_str();
+  cli.add_option("--waypoints", cfg.waypoints_file, "Custom path file, 'x y' per line [m]")
+      ->check(CLI::ExistingFile);
+  cli.add_option("--path-scale", cfg.path_scale, "Scale the path (small arenas)")
+      ->check(CLI::Range(0.05, 10.0))
+      ->capture_default_str();
+  cli.add_option("--robot-id", cfg.robot_id, "Robot radio address")->capture_default_str();
+  cli.add_option("--body-id", cfg.body_id, "Mocap rigid body (-1: the first one seen)")
+      ->capture_default_str();
+  cli.add_option("--rate", cfg.rate_hz, "Control rate [Hz]")
+      ->check(CLI::Range(1.0, 50.0))
+      ->capture_default_str();
+  cli.add_option("--expiry", cfg.expiry_s, "Command expiry after issue [s]")
+      ->check(CLI::Range(0.02, 2.0))
+      ->capture_default_str();
+  cli.add_option("--arena-half-size", arena, "Stop when |x| or |y| exceeds this [m]")
+      ->check(CLI::Range(0.2, 100.0))
+      ->capture_default_str();
+  cli.add_option("--samples", cfg.mpc.samples, "MPC candidates N")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cli.add_option("--horizon", cfg.mpc.horizon, "MPC horizon H")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  cli.add_flag("--fix-first-action", cfg.mpc.fix_first_action,
+               "Latency compensation: the first action of every candidate is the one in flight");
+  cli.add_option("--min-rate", cfg.mpc.left.min, "Lowest leg-rate setpoint [rev/s]")
+      ->capture_default_str();
+  cli.add_option("--max-rate", cfg.mpc.left.max, "Highest leg-rate setpoint [rev/s]")
+      ->capture_default_str();
+  cli.add_option("--max-steps", cfg.max_steps, "Stop after this many steps (0: no limit)")
+      ->capture_default_str();
+  if (auto rc = app.parse(argc, argv))
+    return *rc;
+
+  return app.run([&] {
+    cfg.arena = {-arena, arena, -arena, arena};
+    cfg.mpc.right = cfg.mpc.left;
+    cfg.diff.left = cfg.diff.right = cfg.mpc.left;
+    cfg.explore.left = cfg.explore.right = cfg.mpc.left;
+    roachlab::dds::Participant participant(app.participant_config());
+    roachlab::plannersvc::PlannerNode node(app, participant, cfg);
+    node.run();
+    return 0;
+  });
+}

@@ -1,0 +1,350 @@
+#include "planner_node.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "roachlab/core/log.hpp"
+#include "roachlab/core/time.hpp"
+#include "roachlab/learning/model_io.hpp"
+#include "roachlab/planning/motion_model.hpp"
+#include "roachlab/planning/paths.hpp"
+
+namespace roachlab::plannersvc {
+
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+roach::PlannerMode mode_of(const std::string& mode) {
+  if (mode == "mpc")
+    return roach::PLANNER_MPC;
+  if (mode == "diff")
+    return roach::PLANNER_DIFF_DRIVE;
+  if (mode == "explore")
+    return roach::PLANNER_EXPLORE;
+  return roach::PLANNER_STOP;
+}
+
+double age_s(std::int64_t then_ns, std::int64_t now_ns) {
+  return (now_ns - then_ns) * 1e-9;
+}
+
+}  // namespace
+
+PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant,
+                         PlannerConfig config)
+    : app_(app),
+      config_(std::move(config)),
+      status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())) {
+  if (config_.mode == "mpc") {
+    if (config_.model_path.empty()) {
+      throw std::invalid_argument("--mode mpc needs --model <file> (train one: docs/learning.md)");
+    }
+    std::unique_ptr<learning::DynamicsModel> model;
+    try {
+      model = learning::load_model(config_.model_path);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("cannot use model " + config_.model_path + ": " + e.what());
+    }
+    if (model->layout().state_dim != state::kStateDim ||
+        model->layout().action_dim != state::kActionDim) {
+      throw std::invalid_argument("model " + config_.model_path + " predicts " +
+                                  std::to_string(model->layout().state_dim) + " states / " +
+                                  std::to_string(model->layout().action_dim) +
+                                  " actions; the robot has 24 / 2");
+    }
+    conditioning_dim_ = model->conditioning_dim();
+    controller_ = std::make_unique<planning::RandomShootingMpc>(
+        std::make_unique<planning::LearnedMotionModel>(*model), config_.mpc);
+    log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path,
+              " (N=", config_.mpc.samples, ", H=", config_.mpc.horizon,
+              config_.mpc.fix_first_action ? ", first action fixed)" : ")");
+  } else if (config_.mode == "diff") {
+    controller_ = std::make_unique<planning::DifferentialDrive>(config_.diff);
+  } else if (config_.mode == "explore") {
+    controller_ = std::make_unique<planning::Explore>(config_.explore);
+  } else {
+    controller_ = std::make_unique<planning::StopController>();
+  }
+  command_writer_ = participant.create_writer(dds::topics::kMotorCommand);
+  status_writer_ = participant.create_writer(dds::topics::kPlannerStatus);
+  pose_reader_ = participant.create_reader(
+      dds::topics::kRigidBodyPose, [this](const roach::RigidBodyPose& p, const dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (config_.body_id < 0)
+          config_.body_id = p.body_id();
+        if (p.body_id() == config_.body_id)
+          inputs_.pose = p;
+      });
+  telemetry_reader_ = participant.create_reader(
+      dds::topics::kRobotTelemetry, [this](const roach::RobotTelemetry& t, const dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (t.robot_id() == config_.robot_id)
+          inputs_.telemetry = t;
+      });
+  features_reader_ =
+      participant.create_reader(dds::topics::kTerrainFeatures,
+                                [this](const roach::TerrainFeatures& f, const dds::SampleMeta&) {
+                                  std::lock_guard<std::mutex> lock(mutex_);
+                                  if (f.source_id() == config_.robot_id)
+                                    inputs_.features = f;
+                                });
+  path_reader_ = participant.create_reader(
+      dds::topics::kPathSpec, [this](const roach::PathSpec& s, const dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (s.robot_id() == config_.robot_id)
+          inputs_.path = s;
+      });
+}
+
+bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pose2& start) {
+  std::vector<planning::Point2> pts;
+  for (const auto& w : spec.waypoints()) {
+    double x = w.x(), y = w.y();
+    if (spec.relative_to_start()) {
+      const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+      x = start.x + c * w.x() - s * w.y();
+      y = start.y + s * w.x() + c * w.y();
+    }
+    pts.push_back({x, y});
+  }
+  if (pts.size() < 2)
+    return false;
+  planning::Task task;
+  task.path = planning::Path(pts);
+  task.weights = {spec.weights().perpendicular(), spec.weights().forward(),
+                  spec.weights().heading()};
+  task_ = task;
+  tracker_.emplace(task_->path);
+  finished_ = false;
+  log::info("path '", spec.name(), "' revision ", spec.revision(), ": ", pts.size(), " waypoints");
+  return true;
+}
+
+void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason) {
+  roach::MotorCommand c;
+  c.robot_id(config_.robot_id);
+  c.sequence_number(sequence_++);
+  c.issue_time_ns(wall_now_ns());
+  c.expiry_time_ns(c.issue_time_ns() + s_to_ns(config_.expiry_s));
+  c.mode(stop ? roach::DRIVE_STOP : roach::DRIVE_VELOCITY);
+  c.left_rate_hz(static_cast<float>(stop ? 0.0 : action[0]));
+  c.right_rate_hz(static_cast<float>(stop ? 0.0 : action[1]));
+  c.source(status_.snapshot().service());
+  command_writer_->write(c);
+  executing_ = stop ? state::Action{0.0, 0.0} : action;
+  if (stop && reason != stop_reason_) {
+    log::warn("stopping the robot: ", reason);
+    status_.set_error(reason);
+  }
+  stop_reason_ = stop ? reason : "";
+}
+
+void PlannerNode::publish_status(const planning::ControlOutput* out, bool active,
+                                 const std::string& reason, double pose_age, double telemetry_age,
+                                 double features_age) {
+  roach::PlannerStatus s;
+  s.robot_id(config_.robot_id);
+  s.mode(mode_of(config_.mode));
+  s.step(sequence_);
+  s.active(active);
+  s.stop_reason(reason.substr(0, 128));
+  if (out != nullptr) {
+    for (const auto& a : out->sequence) {
+      if (s.best_actions().size() >= 16)
+        break;
+      roach::ActionPair p;
+      p.left_rate_hz(static_cast<float>(a[0]));
+      p.right_rate_hz(static_cast<float>(a[1]));
+      s.best_actions().push_back(p);
+    }
+    for (const auto& q : out->predicted) {
+      if (s.predicted_trajectory().size() >= 17)
+        break;
+      roach::Pose2 p;
+      p.x(q.x);
+      p.y(q.y);
+      p.yaw(q.yaw);
+      s.predicted_trajectory().push_back(p);
+    }
+    roach::CostTerms c;
+    c.total(static_cast<float>(out->cost));
+    c.perpendicular(static_cast<float>(out->cost_distance));
+    c.forward(static_cast<float>(out->cost_progress));
+    c.heading(static_cast<float>(out->cost_heading));
+    s.predicted_cost(c);
+    s.planning_time_s(static_cast<float>(out->planning_seconds));
+  }
+  s.path_segment(tracker_ ? static_cast<std::uint32_t>(tracker_->segment()) : 0u);
+  s.pose_age_s(static_cast<float>(pose_age));
+  s.telemetry_age_s(static_cast<float>(telemetry_age));
+  s.features_age_s(static_cast<float>(features_age));
+  s.stamp_ns(wall_now_ns());
+  status_writer_->write(s);
+}
+
+void PlannerNode::step(std::int64_t step_index) {
+  Inputs in;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    in = inputs_;
+  }
+  const std::int64_t now = wall_now_ns();
+  const double pose_age = in.pose ? age_s(in.pose->receive_time_ns(), now) : -1.0;
+  const double tele_age = in.telemetry ? age_s(in.telemetry->gateway_receive_time_ns(), now) : -1.0;
+  const double feat_age = in.features ? age_s(in.features->capture_time_ns(), now) : -1.0;
+  auto stop = [&](const std::string& reason) {
+    send({0.0, 0.0}, true, reason);
+    publish_status(nullptr, false, reason, pose_age, tele_age, feat_age);
+    ++status_.counter("stopped_steps");
+  };
+
+  if (config_.mode == "stop")
+    return stop("mode stop");
+  if (!in.pose)
+    return stop("no pose yet");
+  if (pose_age > config_.max_pose_age_s)
+    return stop("pose older than 200 ms");
+  if (!in.pose->tracking_valid())
+    return stop("mocap tracking invalid");
+  if (!in.telemetry)
+    return stop("no telemetry yet");
+  if (tele_age > config_.max_telemetry_age_s)
+    return stop("telemetry too old");
+
+  // State: pose time = receive time; telemetry time = the robot's clock, unwrapped.
+  const auto& p = *in.pose;
+  const auto& t = *in.telemetry;
+  if (t.robot_time_us() < last_robot_time_)
+    ++robot_time_wraps_;
+  last_robot_time_ = t.robot_time_us();
+  state::PoseSample ps;
+  ps.t = p.receive_time_ns() * 1e-9;
+  ps.x = p.position_m().x();
+  ps.y = p.position_m().y();
+  ps.z = p.position_m().z();
+  ps.qx = p.orientation().x();
+  ps.qy = p.orientation().y();
+  ps.qz = p.orientation().z();
+  ps.qw = p.orientation().w();
+  state::TelemetrySample ts;
+  ts.t = (static_cast<double>(robot_time_wraps_) * 4294967296.0 + t.robot_time_us()) * 1e-6;
+  ts.crank_left_rad = t.crank_angle_left_rad();
+  ts.crank_right_rad = t.crank_angle_right_rad();
+  ts.gyro_x = t.gyro_rad_s().x();
+  ts.gyro_y = t.gyro_rad_s().y();
+  ts.gyro_z = t.gyro_rad_s().z();
+  ts.bemf_left_v = t.bemf_left_v();
+  ts.bemf_right_v = t.bemf_right_v();
+  ts.battery_v = t.battery_v();
+  const auto s = assembler_.update(ps, ts);
+  if (!s)
+    return stop("state not available");
+
+  // The path: a PathSpec (new revision) replaces the current one; relative paths start here.
+  const planning::Pose2 here{(*s)[state::kX], (*s)[state::kY], state::yaw_of(*s)};
+  if (in.path && (!have_path_revision_ || in.path->revision() != path_revision_)) {
+    have_path_revision_ = true;
+    path_revision_ = in.path->revision();
+    if (!set_task_from(*in.path, here))
+      status_.set_error("PathSpec with fewer than 2 waypoints");
+  }
+  if (!task_ && config_.mode != "explore" && config_.path != "none") {
+    if (!config_.waypoints_file.empty()) {
+      roach::PathSpec spec;
+      spec.name(config_.waypoints_file.substr(0, 32));
+      spec.relative_to_start(true);
+      for (const auto& w : planning::read_waypoints(config_.waypoints_file)) {
+        roach::Point2 q;
+        q.x(w.x * config_.path_scale);
+        q.y(w.y * config_.path_scale);
+        spec.waypoints().push_back(q);
+      }
+      const auto wts = planning::default_weights(planning::PathKind::kCustom);
+      spec.weights().perpendicular(static_cast<float>(wts.fp));
+      spec.weights().forward(static_cast<float>(wts.ff));
+      spec.weights().heading(static_cast<float>(wts.fh));
+      set_task_from(spec, here);
+    } else {
+      const auto kind = planning::path_kind_from_name(config_.path);
+      task_ = planning::make_task(*kind, here, config_.path_scale);
+      tracker_.emplace(task_->path);
+      log::info("path ", config_.path, " from (", here.x, ", ", here.y, ", ", here.yaw, ")");
+    }
+  }
+  if (config_.mode != "explore") {
+    if (!task_)
+      return stop("waiting for a path");
+    tracker_->update(here.x, here.y);
+    if (tracker_->finished()) {
+      if (!finished_)
+        log::info("path finished after ", step_index, " steps");
+      finished_ = true;
+      return stop("path finished");
+    }
+  }
+  if (planning::off_arena(config_.arena, here.x, here.y))
+    return stop("robot left the arena");
+  if (config_.max_steps > 0 && step_index >= config_.max_steps)
+    return stop("step limit");
+
+  planning::ControlInput input;
+  input.state = *s;
+  input.task = task_ ? &*task_ : nullptr;
+  input.segment = tracker_ ? tracker_->segment() : 0;
+  input.executing = executing_;
+  input.step = step_index;
+  if (conditioning_dim_ > 0) {
+    // Conditioning on the newest features; stale or missing features fall back to the last good
+    // ones (or the data set's mean, all zeros + the constant 1) and are reported.
+    if (in.features && feat_age <= config_.max_features_age_s &&
+        static_cast<int>(in.features->features().size()) == conditioning_dim_) {
+      last_features_ =
+          Eigen::Map<const learning::Vector>(in.features->features().data(), conditioning_dim_);
+    } else {
+      ++status_.counter("stale_feature_steps");
+      if (last_features_.size() != conditioning_dim_) {
+        last_features_ = learning::Vector::Zero(conditioning_dim_);
+        last_features_(conditioning_dim_ - 1) = 1.0F;
+      }
+    }
+    input.conditioning = last_features_;
+  }
+  planning::ControlOutput out;
+  controller_->act(input, out);
+  send(out.action, false, "");
+  publish_status(&out, true, "", pose_age, tele_age, feat_age);
+  ++status_.counter("planning_steps");
+  status_.set("planning_us_last", static_cast<std::uint64_t>(out.planning_seconds * 1e6));
+}
+
+void PlannerNode::run() {
+  status_.set_state(roach::SERVICE_RUNNING);
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / config_.rate_hz));
+  auto next = Clock::now();
+  auto last_status = Clock::now();
+  std::int64_t k = 0;
+  while (!app_.stop_requested()) {
+    step(k++);
+    if (Clock::now() - last_status > std::chrono::seconds(1)) {
+      // Stopped for safety (stale or invalid inputs, off the arena) is DEGRADED; stopped because
+      // the path is done or no path was given is normal operation.
+      const bool normal = stop_reason_.empty() || stop_reason_ == "path finished" ||
+                          stop_reason_ == "mode stop" || stop_reason_ == "waiting for a path" ||
+                          stop_reason_ == "step limit";
+      status_.set_state(normal ? roach::SERVICE_RUNNING : roach::SERVICE_DEGRADED, stop_reason_);
+      status_.publish();
+      last_status = Clock::now();
+    }
+    next += period;
+    if (!app_.sleep_until(next))
+      break;
+  }
+  send({0.0, 0.0}, true, "planner shutting down");
+  status_.set_state(roach::SERVICE_STOPPING);
+}
+
+}  // namespace roachlab::plannersvc

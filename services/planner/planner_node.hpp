@@ -1,0 +1,94 @@
+// planner's adapter: the newest RigidBodyPose, RobotTelemetry and TerrainFeatures and the latched
+// PathSpec -> a controller (learned-model MPC, differential drive, explore, stop) at 10 Hz ->
+// MotorCommand (with an expiry) and PlannerStatus.
+//
+// Threads: DDS listener threads only store the newest sample of each input under a mutex; the
+// service's main thread (run()) owns the state assembler, the path tracker and the controller,
+// runs one planning step per period and is the only writer of commands.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "roachlab/dds/participant.hpp"
+#include "roachlab/dds/status_reporter.hpp"
+#include "roachlab/planning/baselines.hpp"
+#include "roachlab/planning/controller.hpp"
+#include "roachlab/planning/cost.hpp"
+#include "roachlab/planning/mpc.hpp"
+#include "roachlab/runtime/service_app.hpp"
+#include "roachlab/state/state.hpp"
+
+namespace roachlab::plannersvc {
+
+struct PlannerConfig {
+  std::string mode = "mpc";       // mpc | diff | explore | stop
+  std::string model_path;         // mpc: the trained model file
+  std::string path = "straight";  // straight | left | right | zigzag | none (wait for PathSpec)
+  std::string waypoints_file;     // custom path instead ("x y" per line, start-pose frame)
+  double path_scale = 1.0;
+  std::uint16_t robot_id = 1;
+  std::int32_t body_id = -1;  // mocap rigid body of the robot (-1: the first one seen)
+  double rate_hz = 10.0;
+  double expiry_s = 0.2;  // each command's expiry after issue
+  double max_pose_age_s = 0.2;
+  double max_telemetry_age_s = 0.35;
+  double max_features_age_s = 0.3;
+  planning::ArenaBounds arena{};
+  planning::MpcSettings mpc{};
+  planning::DifferentialDriveSettings diff{};
+  planning::ExploreSettings explore{};
+  int max_steps = 0;  // stop after this many steps (0: until the path is finished)
+};
+
+class PlannerNode {
+ public:
+  // Throws (with a clear message) if the mode needs a model and it is missing or incompatible.
+  PlannerNode(runtime::ServiceApp& app, dds::Participant& participant, PlannerConfig config);
+  void run();
+
+ private:
+  struct Inputs {
+    std::optional<roach::RigidBodyPose> pose;
+    std::optional<roach::RobotTelemetry> telemetry;
+    std::optional<roach::TerrainFeatures> features;
+    std::optional<roach::PathSpec> path;
+  };
+  void step(std::int64_t step_index);
+  void send(const state::Action& action, bool stop, const std::string& reason);
+  void publish_status(const planning::ControlOutput* out, bool active, const std::string& reason,
+                      double pose_age, double telemetry_age, double features_age);
+  bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);
+
+  runtime::ServiceApp& app_;
+  PlannerConfig config_;
+  dds::StatusReporter status_;
+  std::unique_ptr<dds::Writer<roach::MotorCommand>> command_writer_;
+  std::unique_ptr<dds::Writer<roach::PlannerStatus>> status_writer_;
+  std::unique_ptr<dds::Reader<roach::RigidBodyPose>> pose_reader_;
+  std::unique_ptr<dds::Reader<roach::RobotTelemetry>> telemetry_reader_;
+  std::unique_ptr<dds::Reader<roach::TerrainFeatures>> features_reader_;
+  std::unique_ptr<dds::Reader<roach::PathSpec>> path_reader_;
+
+  std::mutex mutex_;
+  Inputs inputs_;  // guarded by mutex_
+
+  std::unique_ptr<planning::Controller> controller_;
+  int conditioning_dim_ = 0;
+  state::StateAssembler assembler_;
+  std::optional<planning::Task> task_;
+  std::optional<planning::PathTracker> tracker_;
+  std::uint32_t path_revision_ = 0;
+  bool have_path_revision_ = false;
+  learning::Vector last_features_;
+  state::Action executing_{0.0, 0.0};
+  std::uint32_t sequence_ = 0;
+  std::uint32_t robot_time_wraps_ = 0;
+  std::uint32_t last_robot_time_ = 0;
+  std::string stop_reason_;
+  bool finished_ = false;
+};
+
+}  // namespace roachlab::plannersvc

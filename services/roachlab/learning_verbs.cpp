@@ -1,0 +1,344 @@
+#include "learning_verbs.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "roachlab/data/collection.hpp"
+#include "roachlab/data/dataset.hpp"
+#include "roachlab/data/evaluation.hpp"
+#include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/training_data.hpp"
+#include "roachlab/learning/model.hpp"
+#include "roachlab/learning/model_io.hpp"
+#include "roachlab/learning/training.hpp"
+#include "roachlab/planning/baselines.hpp"
+#include "roachlab/planning/motion_model.hpp"
+#include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/runner.hpp"
+#include "roachlab/sim/terrain.hpp"
+
+namespace roachlab::cli {
+namespace {
+
+sim::Terrain terrain_or_throw(const std::string& name) {
+  sim::Terrain t;
+  if (!sim::terrain_from_name(name, &t)) {
+    throw std::invalid_argument("unknown terrain '" + name + "' (carpet, styrofoam, gravel, turf)");
+  }
+  return t;
+}
+
+// Draws the desired and the executed path (world frame, metres) as a PNG.
+void plot_paths(const planning::Path& path, const std::vector<planning::Pose2>& executed,
+                const std::string& file, const std::string& title) {
+  double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
+  auto grow = [&](double x, double y) {
+    min_x = std::min(min_x, x);
+    max_x = std::max(max_x, x);
+    min_y = std::min(min_y, y);
+    max_y = std::max(max_y, y);
+  };
+  for (const auto& w : path.waypoints())
+    grow(w.x, w.y);
+  for (const auto& p : executed)
+    grow(p.x, p.y);
+  const double span = std::max({max_x - min_x, max_y - min_y, 0.5}) * 1.15;
+  const double cx = (min_x + max_x) / 2, cy = (min_y + max_y) / 2;
+  const int size = 640;
+  cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x - cx) / span * size + size / 2),
+                     static_cast<int>(size / 2 - (y - cy) / span * size));
+  };
+  for (double g = std::floor(cx - span); g <= cx + span; g += 0.5) {  // 0.5 m grid
+    cv::line(img, px(g, cy - span), px(g, cy + span), cv::Scalar(235, 235, 235));
+    cv::line(img, px(cx - span, g), px(cx + span, g), cv::Scalar(235, 235, 235));
+  }
+  const auto& w = path.waypoints();
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    cv::line(img, px(w[i - 1].x, w[i - 1].y), px(w[i].x, w[i].y), cv::Scalar(60, 160, 60), 3,
+             cv::LINE_AA);
+  }
+  for (std::size_t i = 1; i < executed.size(); ++i) {
+    cv::line(img, px(executed[i - 1].x, executed[i - 1].y), px(executed[i].x, executed[i].y),
+             cv::Scalar(200, 60, 30), 2, cv::LINE_AA);
+  }
+  cv::putText(img, title, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::putText(img, "green: desired path   blue: executed   grid 0.5 m", cv::Point(10, size - 12),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  if (!cv::imwrite(file, img))
+    throw std::runtime_error("cannot write " + file);
+}
+
+}  // namespace
+
+void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
+  // ---------------------------------------------------------------------------- collect
+  {
+    auto o = std::make_shared<data::CollectionSettings>();
+    auto terrain = std::make_shared<std::string>("carpet");
+    auto out = std::make_shared<std::string>();
+    auto* cmd = app.add_subcommand(
+        "collect", "Random-policy rollouts in the lockstep simulator -> a dataset folder");
+    cmd->add_option("--terrain", *terrain, "carpet, styrofoam, gravel or turf")
+        ->capture_default_str();
+    cmd->add_option("--rollouts", o->rollouts, "Rollouts")
+        ->check(CLI::Range(1, 100000))
+        ->capture_default_str();
+    cmd->add_option("--steps", o->steps, "Steps per rollout (0.1 s each)")
+        ->check(CLI::Range(2, 10000))
+        ->capture_default_str();
+    cmd->add_option("--seed", o->seed, "Seed")->capture_default_str();
+    cmd->add_option("--threads", o->threads, "Worker threads")
+        ->check(CLI::Range(1, 64))
+        ->capture_default_str();
+    cmd->add_option("--min-rate", o->policy.min_rev_s, "Lowest setpoint [rev/s]")
+        ->capture_default_str();
+    cmd->add_option("--max-rate", o->policy.max_rev_s, "Highest setpoint [rev/s]")
+        ->capture_default_str();
+    cmd->add_option("--out", *out, "Dataset folder to write")->required();
+    verbs.push_back({cmd, [o, terrain, out] {
+                       o->sim.arena = sim::ArenaConfig::uniform(terrain_or_throw(*terrain));
+                       data::CollectionReport report;
+                       const auto ds = data::collect(*o, &report);
+                       data::write_dataset(*out, ds);
+                       std::printf(
+                           "%zu rollouts (%zu diverged, dropped), %zu rows, %.1f s "
+                           "simulated in %.1f s -> %s\n",
+                           report.rollouts, report.diverged_rollouts, ds.size(),
+                           report.simulated_seconds, report.wall_seconds, out->c_str());
+                       return 0;
+                     }});
+  }
+  // ---------------------------------------------------------------------------- import-lab
+  {
+    auto folder = std::make_shared<std::string>("../shared/data/velociroach-lab");
+    auto out = std::make_shared<std::string>();
+    auto* cmd =
+        app.add_subcommand("import-lab", "The real VelociRoACH lab logs (CSV) -> a dataset folder");
+    cmd->add_option("--logs", *folder, "Folder with carpet.csv, gravel.csv, ...")
+        ->check(CLI::ExistingDirectory)
+        ->capture_default_str();
+    cmd->add_option("--out", *out, "Dataset folder to write")->required();
+    verbs.push_back({cmd, [folder, out] {
+                       data::LabImportReport report;
+                       const auto ds = data::import_lab_logs(*folder, {}, &report);
+                       data::write_dataset(*out, ds);
+                       std::printf("%zu rows from %s -> %s\n", ds.size(), folder->c_str(),
+                                   out->c_str());
+                       return 0;
+                     }});
+  }
+  // ---------------------------------------------------------------------------- train
+  {
+    auto data_dirs = std::make_shared<std::vector<std::string>>();
+    auto kind = std::make_shared<std::string>("plain");
+    auto out = std::make_shared<std::string>();
+    auto ts = std::make_shared<learning::TrainSettings>();
+    auto noise = std::make_shared<bool>(false);
+    auto* cmd = app.add_subcommand("train", "Train a dynamics model on dataset folders");
+    cmd->add_option("--data", *data_dirs, "Dataset folder (repeat to join several)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--model", *kind, "plain, onehot or image")
+        ->check(CLI::IsMember({"plain", "onehot", "image"}))
+        ->capture_default_str();
+    cmd->add_option("--out", *out, "Model file to write")->required();
+    cmd->add_option("--epochs", ts->epochs, "Epochs")
+        ->check(CLI::Range(1, 10000))
+        ->capture_default_str();
+    cmd->add_option("--batch", ts->batch_size, "Batch size")
+        ->check(CLI::Range(1, 1000000))
+        ->capture_default_str();
+    cmd->add_option("--lr", ts->learning_rate, "Adam learning rate")->capture_default_str();
+    cmd->add_option("--seed", ts->seed, "Seed (split, shuffling, init)")->capture_default_str();
+    cmd->add_option("--threads", ts->threads, "Threads")
+        ->check(CLI::Range(1, 64))
+        ->capture_default_str();
+    cmd->add_option("--validation", ts->validation_fraction, "Fraction of rollouts held out")
+        ->check(CLI::Range(0.0, 0.9))
+        ->capture_default_str();
+    cmd->add_flag("--input-noise", *noise, "Gaussian input noise (noise-to-signal 0.01)");
+    verbs.push_back(
+        {cmd, [data_dirs, kind, out, ts, noise] {
+           data::Dataset ds = data::load_dataset(data_dirs->front());
+           for (std::size_t i = 1; i < data_dirs->size(); ++i) {
+             const auto more = data::load_dataset((*data_dirs)[i]);
+             for (std::size_t r = 0; r < more.size(); ++r) {
+               ds.add_row(more.t[r], more.rollout[r] + 1000000 * static_cast<int>(i), more.step[r],
+                          more.terrain[r], more.states[r], more.actions[r],
+                          more.info.feature_dim > 0 ? more.features_of(r) : nullptr);
+             }
+           }
+           std::unique_ptr<learning::DynamicsModel> model;
+           data::Conditioning cond = data::Conditioning::kNone;
+           if (*kind == "plain") {
+             model = std::make_unique<learning::PlainModel>();
+           } else if (*kind == "onehot") {
+             model = std::make_unique<learning::OneHotConditionedModel>();
+             cond = data::Conditioning::kOneHot;
+           } else {
+             learning::ImageModelSettings s;
+             s.conditioning_dim = ds.info.feature_dim;
+             if (s.conditioning_dim <= 0) {
+               throw std::invalid_argument("--model image needs a dataset with terrain features");
+             }
+             model = std::make_unique<learning::ImageConditionedModel>(s);
+             cond = data::Conditioning::kFeatures;
+           }
+           const auto td = data::to_training_data(ds, cond);
+           ts->input_noise = *noise;
+           ts->on_epoch = [total = ts->epochs](const learning::EpochReport& e) {
+             std::printf("epoch %3d/%d  train %.5f  validation %.5f  (%.1f s)\n", e.epoch, total,
+                         e.train_loss, e.validation_loss, e.elapsed_seconds);
+             std::fflush(stdout);
+           };
+           const auto result = learning::train(*model, td, *ts);
+           model->save(*out);
+           std::printf(
+               "%s model, %lld training / %lld validation samples, %.1f s "
+               "-> %s\n",
+               kind->c_str(), static_cast<long long>(result.train_samples),
+               static_cast<long long>(result.validation_samples), result.seconds, out->c_str());
+           return 0;
+         }});
+  }
+  // ---------------------------------------------------------------------------- evaluate-model
+  {
+    auto data_dir = std::make_shared<std::string>();
+    auto model_file = std::make_shared<std::string>();
+    auto* cmd = app.add_subcommand(
+        "evaluate-model", "k-step prediction error of a model on a dataset, beside baselines");
+    cmd->add_option("--data", *data_dir, "Dataset folder")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--model", *model_file, "Model file")->required()->check(CLI::ExistingFile);
+    verbs.push_back(
+        {cmd, [data_dir, model_file] {
+           const auto ds = data::load_dataset(*data_dir);
+           const auto model = learning::load_model(*model_file);
+           const auto cond = model->conditioning_dim() == 0 ? data::Conditioning::kNone
+                             : model->kind() == learning::ModelKind::kOneHotConditioned
+                                 ? data::Conditioning::kOneHot
+                                 : data::Conditioning::kFeatures;
+           const auto c = data::conditioning_matrix(ds, cond);
+           std::vector<data::Evaluation> evs;
+           evs.push_back(data::evaluate("no change", data::no_change_predictor(), ds, c));
+           evs.push_back(
+               data::evaluate("constant velocity", data::constant_velocity_predictor(), ds, c));
+           evs.push_back(data::evaluate(*model_file, data::model_predictor(*model), ds, c));
+           for (int k : {1, 5, 10}) {
+             std::printf("k = %d\n%s\n", k, data::evaluation_table(evs, k).c_str());
+           }
+           return 0;
+         }});
+  }
+  // ---------------------------------------------------------------------------- follow
+  {
+    struct FollowOptions {
+      std::string controller = "mpc", model, path = "straight", terrain = "carpet", plot;
+      double scale = 1.0;
+      int runs = 1, max_steps = 200, samples = 500, horizon = 4;
+      std::uint64_t seed = 1;
+      bool latency = true, fix_first = false;
+    };
+    auto o = std::make_shared<FollowOptions>();
+    auto* cmd = app.add_subcommand(
+        "follow",
+        "Follow a path in the lockstep simulator with MPC or differential drive, "
+        "print the paper's cost and optionally plot desired vs executed path");
+    cmd->add_option("--controller", o->controller, "mpc or diff")
+        ->check(CLI::IsMember({"mpc", "diff"}))
+        ->capture_default_str();
+    cmd->add_option("--model", o->model, "Model file (mpc)");
+    cmd->add_option("--path", o->path, "straight, left, right or zigzag")
+        ->check(CLI::IsMember({"straight", "left", "right", "zigzag"}))
+        ->capture_default_str();
+    cmd->add_option("--path-scale", o->scale, "Scale the path")->capture_default_str();
+    cmd->add_option("--terrain", o->terrain, "Terrain")->capture_default_str();
+    cmd->add_option("--runs", o->runs, "Runs (different seeds)")
+        ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
+    cmd->add_option("--seed", o->seed, "First seed")->capture_default_str();
+    cmd->add_option("--max-steps", o->max_steps, "Steps per run at most")->capture_default_str();
+    cmd->add_option("--samples", o->samples, "MPC candidates N")->capture_default_str();
+    cmd->add_option("--horizon", o->horizon, "MPC horizon H")->capture_default_str();
+    cmd->add_flag("--fix-first-action", o->fix_first, "MPC latency compensation");
+    cmd->add_flag("!--no-latency", o->latency, "Apply each action at once (no one-step latency)");
+    cmd->add_option("--plot", o->plot, "Write the first run's paths as a PNG");
+    verbs.push_back({cmd, [o] {
+                       const auto kind = *planning::path_kind_from_name(o->path);
+                       std::unique_ptr<learning::DynamicsModel> model;
+                       if (o->controller == "mpc") {
+                         if (o->model.empty()) {
+                           throw std::invalid_argument("--controller mpc needs --model <file>");
+                         }
+                         model = learning::load_model(o->model);
+                         if (model->conditioning_dim() != 0) {
+                           throw std::invalid_argument(
+                               "follow runs plain models (conditioned ones: the planner service)");
+                         }
+                       }
+                       double sum = 0, sum2 = 0;
+                       int finished = 0;
+                       for (int r = 0; r < o->runs; ++r) {
+                         sim::SimConfig sc;
+                         sc.arena = sim::ArenaConfig::uniform(terrain_or_throw(o->terrain));
+                         sim::Simulator simulator(sc);
+                         planning::RunSettings rs;
+                         rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);
+                         rs.max_steps = o->max_steps;
+                         rs.command_latency = o->latency;
+                         const planning::Task task = planning::make_task(
+                             kind, {rs.start.x, rs.start.y, rs.start.yaw}, o->scale);
+                         std::unique_ptr<planning::Controller> controller;
+                         if (model) {
+                           planning::MpcSettings ms;
+                           ms.samples = o->samples;
+                           ms.horizon = o->horizon;
+                           ms.fix_first_action = o->fix_first;
+                           ms.seed = rs.sim_seed;
+                           controller = std::make_unique<planning::RandomShootingMpc>(
+                               std::make_unique<planning::LearnedMotionModel>(*model), ms);
+                         } else {
+                           controller = std::make_unique<planning::DifferentialDrive>();
+                         }
+                         const auto res =
+                             planning::run_closed_loop(simulator, *controller, task, rs);
+                         const double c = res.cost.mean();
+                         sum += c;
+                         sum2 += c * c;
+                         finished += res.finished ? 1 : 0;
+                         double plan_ms = 0;
+                         for (double p : res.planning_seconds)
+                           plan_ms += p * 1e3;
+                         std::printf(
+                             "run %d: cost %.3f per point, %d steps, %s, planning %.2f ms "
+                             "mean\n",
+                             r + 1, c, res.steps, res.finished ? "finished" : "not finished",
+                             res.steps > 0 ? plan_ms / res.steps : 0.0);
+                         if (r == 0 && !o->plot.empty()) {
+                           plot_paths(task.path, res.trajectory, o->plot,
+                                      o->controller + " on " + o->terrain + ", " + o->path +
+                                          " path: cost " + std::to_string(c));
+                           std::printf("plot: %s\n", o->plot.c_str());
+                         }
+                       }
+                       const double mean = sum / o->runs;
+                       const double sd = std::sqrt(std::max(0.0, sum2 / o->runs - mean * mean));
+                       std::printf(
+                           "%s, %s path on %s: cost %.3f +/- %.3f over %d runs (%d "
+                           "finished)\n",
+                           o->controller.c_str(), o->path.c_str(), o->terrain.c_str(), mean, sd,
+                           o->runs, finished);
+                       return 0;
+                     }});
+  }
+}
+
+}  // namespace roachlab::cli
