@@ -1,0 +1,79 @@
+// The whole control loop over DDS as separate processes: sim, radio_gateway, mocap and the
+// planner (differential-drive mode, straight path) on one loopback domain. The planner commands
+// at 10 Hz with expiries, the robot walks along the path, and the planner stops it and says why
+// when the mocap goes away.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "harness.hpp"
+#include "process.hpp"
+
+namespace {
+using namespace std::chrono_literals;
+using roachlab::test::ChildProcess;
+constexpr int kDomain = 131;
+
+TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("loop_test", kDomain));
+  roachlab::test::Collector<roach::MotorCommand> commands;
+  roachlab::test::Collector<roach::PlannerStatus> status;
+  roachlab::test::Collector<roach::SimGroundTruth> truth;
+  auto c = participant.create_reader(roachlab::dds::topics::kMotorCommand, commands.callback());
+  auto s = participant.create_reader(roachlab::dds::topics::kPlannerStatus, status.callback());
+  auto g = participant.create_reader(roachlab::dds::topics::kSimGroundTruth, truth.callback());
+
+  const std::string port = std::to_string(20000 + (getpid() + 7) % 20000);
+  const std::string link = "/tmp/roachlab_loop_test_" + std::to_string(getpid()) + "/radio0";
+  auto with = [](std::vector<std::string> v) {
+    return roachlab::test::service_argv(std::move(v), kDomain);
+  };
+  ChildProcess sim(with({SIM_PATH, "--seed", "2", "--radio-link", link, "--natnet-port", port,
+                         "--camera-rate", "0", "--ground-truth-rate", "20"}));
+  std::this_thread::sleep_for(1s);
+  ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", link}));
+  ChildProcess mocap(with(
+      {MOCAP_PATH, "--server", "127.0.0.1", "--command-port", port, "--interface", "127.0.0.1"}));
+  std::this_thread::sleep_for(1500ms);
+  ChildProcess planner(with({PLANNER_PATH, "--mode", "diff", "--path", "straight"}));
+  std::this_thread::sleep_for(6s);
+  const auto during = truth.samples();
+  // Take the mocap away: the planner must stop the robot and report the stale pose.
+  mocap.kill(SIGKILL);
+  std::this_thread::sleep_for(1500ms);
+  for (ChildProcess* p : {&planner, &gateway, &sim}) {
+    p->kill(SIGTERM);
+    EXPECT_EQ(p->wait(5s), 0);
+  }
+
+  const auto cmds = commands.samples();
+  ASSERT_GT(cmds.size(), 50u);
+  int driving = 0;
+  for (std::size_t i = 1; i < cmds.size(); ++i) {
+    EXPECT_GT(cmds[i].expiry_time_ns(), cmds[i].issue_time_ns());
+    if (cmds[i].mode() == roach::DRIVE_VELOCITY)
+      ++driving;
+  }
+  EXPECT_GT(driving, 40);
+  ASSERT_GT(during.size(), 20u);
+  // Walked forward along the path (the path starts at the start pose, heading along its yaw).
+  const auto& a = during.front();
+  const auto& b = during.back();
+  const double walked =
+      std::hypot(b.position_m().x() - a.position_m().x(), b.position_m().y() - a.position_m().y());
+  std::printf("walked %.2f m under the planner; %zu commands (%d driving)\n", walked, cmds.size(),
+              driving);
+  EXPECT_GT(walked, 0.5);
+  // After the mocap died: stopped, with the reason.
+  const auto st = status.samples();
+  ASSERT_FALSE(st.empty());
+  EXPECT_FALSE(st.back().active());
+  EXPECT_EQ(std::string(st.back().stop_reason()), "pose older than 200 ms");
+  EXPECT_EQ(cmds.back().mode(), roach::DRIVE_STOP);
+}
+
+}  // namespace
