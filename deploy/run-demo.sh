@@ -1,34 +1,52 @@
 #!/usr/bin/env bash
-# The main job: sets up (deploy/setup.sh) and runs the lab stack on the simulator.
-#
-# Today (see docs/status.md for what each issue has reached) it:
-#   1. starts the simulator twin, radio_gateway and mocap as separate processes
-#      (deploy/sim-lab.sh), talking over the wire formats of the real lab;
-#   2. drives the robot through the DDS control path with `roachlab drive` (straight, then a
-#      left turn) and shows every service's health with `roachlab status`;
-#   3. stops the stack (the gateway stops the robot first).
-# The learned-model MPC following a path replaces step 2 when the planner lands (issue 7).
+# The main job: sets up (deploy/setup.sh), then on the simulator
+#   1. collects random-policy data on carpet and trains the paper's plain dynamics model
+#      (reused from out/ on later runs),
+#   2. follows the straight and left paths with the learned-model MPC in the lockstep simulator
+#      and with the differential-drive baseline, prints the paper's cost and writes plots of
+#      desired vs executed path to out/,
+#   3. runs the live stack as separate processes over DDS — sim, radio_gateway, mocap and the
+#      planner with the learned model — for 12 s, then shows every service's health.
 # usage: deploy/run-demo.sh [setup.sh options...]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
 "$here/setup.sh" "$@"
 export ROACHLAB_BUILD="$root/build" ROACHLAB_TRANSPORT=loopback ROACHLAB_DOMAIN=${ROACHLAB_DOMAIN:-42}
-roachlab="$root/build/services/roachlab/roachlab"
+bin="$root/build/services"
+roachlab="$bin/roachlab/roachlab"
+out="$root/out"
+mkdir -p "$out"
 
 echo
-echo "== topics and QoS"
-"$roachlab" topics --markdown
+echo "== 1. data and model (carpet, 200 rollouts x 50 steps, plain model, 50 epochs)"
+if [ ! -f "$out/carpet_plain.model" ]; then
+  "$roachlab" collect --terrain carpet --rollouts 200 --out "$out/carpet200"
+  "$roachlab" train --data "$out/carpet200" --model plain --out "$out/carpet_plain.model" |
+    awk 'NR % 10 == 0 || /model,/'
+else
+  echo "reusing $out/carpet_plain.model"
+fi
+
 echo
-echo "== starting the simulator lab"
+echo "== 2. path following in the lockstep simulator (3 runs each, one-step command latency)"
+for path in straight left; do
+  "$roachlab" follow --controller mpc --model "$out/carpet_plain.model" --path "$path" \
+    --path-scale 0.5 --runs 3 --max-steps 120 --plot "$out/mpc_$path.png" | tail -1
+  "$roachlab" follow --controller diff --path "$path" --path-scale 0.5 --runs 3 --max-steps 120 \
+    --plot "$out/diff_$path.png" | tail -1
+done
+echo "plots: $out/mpc_straight.png $out/mpc_left.png $out/diff_straight.png $out/diff_left.png"
+
+echo
+echo "== 3. the live stack over DDS: sim, radio_gateway, mocap, planner (MPC, straight path)"
 "$here/sim-lab.sh" start
 trap '"$here/sim-lab.sh" stop' EXIT
 sleep 2
-echo
-echo "== driving: 3 s straight at 6 rev/s, then 2 s turning left (left 3, right 7 rev/s)"
-"$roachlab" drive --left 6 --right 6 --duration 3 --log-level warn
-"$roachlab" drive --left 3 --right 7 --duration 2 --log-level warn
-sleep 1.2
-echo
-echo "== service health (counters)"
+"$bin/planner/planner" --mode mpc --model "$out/carpet_plain.model" --path straight \
+  --path-scale 0.5 --log-level warn &
+planner=$!
+sleep 12
 "$roachlab" status --counters || true
+kill -TERM "$planner"
+wait "$planner" || true
