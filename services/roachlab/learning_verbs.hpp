@@ -1,10 +1,12 @@
 // The learning and simulation verbs of `roachlab`: collect, import-lab, train, evaluate-model,
-// follow. Each registers its subcommand and returns what to run when it was chosen.
+// follow, record. Each registers its subcommand and returns what to run when it was chosen.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <vector>
+
+#include "roachlab/runtime/service_app.hpp"
 
 namespace roachlab::cli {
 
@@ -14,5 +16,7 @@ struct Verb {
 };
 
 void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs);
+// `roachlab record` needs the service runtime (DDS config, stop requests).
+void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 
 }  // namespace roachlab::cli

@@ -1,0 +1,196 @@
+// `roachlab record`: the live-topics recorder. It assembles the 24-value state at 10 Hz from the
+// newest RigidBodyPose and RobotTelemetry exactly as the planner does, pairs it with the command
+// being executed (the newest MotorCommand), and writes rollouts of --steps steps with the
+// crash-safe DatasetWriter, so the same dataset comes from the real lab or the simulator (the
+// planner's explore mode drives the robot meanwhile).
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+
+#include "learning_verbs.hpp"
+#include "roachlab/core/time.hpp"
+#include "roachlab/data/dataset.hpp"
+#include "roachlab/dds/participant.hpp"
+#include "roachlab/state/state.hpp"
+
+namespace roachlab::cli {
+namespace {
+
+struct RecordOptions {
+  std::string out;
+  std::string terrain = "unknown";
+  int rollouts = 0;  // 0: until stopped
+  int steps = 50;
+  int feature_dim = 0;
+  int body_id = -1;
+  int robot_id = 1;
+  double rate_hz = 10.0;
+};
+
+int record(runtime::ServiceApp& app, const RecordOptions& o) {
+  data::DatasetInfo info;
+  info.feature_dim = o.feature_dim;
+  info.control_period = 1.0 / o.rate_hz;
+  int terrain = -1;
+  for (std::size_t i = 0; i < info.terrain_names.size(); ++i) {
+    if (info.terrain_names[i] == o.terrain)
+      terrain = static_cast<int>(i);
+  }
+  if (terrain < 0 && o.terrain != "unknown") {
+    throw std::invalid_argument("--terrain '" + o.terrain + "' is not one of the data set's names");
+  }
+  auto writer = data::DatasetWriter::create(o.out, info);
+
+  std::mutex m;
+  std::optional<roach::RigidBodyPose> pose;
+  std::optional<roach::RobotTelemetry> tele;
+  std::optional<roach::TerrainFeatures> features;
+  std::optional<roach::MotorCommand> command;
+  int body = o.body_id;
+  dds::Participant participant(app.participant_config());
+  auto r1 = participant.create_reader(dds::topics::kRigidBodyPose,
+                                      [&](const roach::RigidBodyPose& p, const dds::SampleMeta&) {
+                                        std::lock_guard<std::mutex> lock(m);
+                                        if (body < 0)
+                                          body = p.body_id();
+                                        if (p.body_id() == body)
+                                          pose = p;
+                                      });
+  auto r2 = participant.create_reader(dds::topics::kRobotTelemetry,
+                                      [&](const roach::RobotTelemetry& t, const dds::SampleMeta&) {
+                                        std::lock_guard<std::mutex> lock(m);
+                                        if (t.robot_id() == o.robot_id)
+                                          tele = t;
+                                      });
+  auto r3 = participant.create_reader(dds::topics::kTerrainFeatures,
+                                      [&](const roach::TerrainFeatures& f, const dds::SampleMeta&) {
+                                        std::lock_guard<std::mutex> lock(m);
+                                        if (f.source_id() == o.robot_id)
+                                          features = f;
+                                      });
+  auto r4 = participant.create_reader(dds::topics::kMotorCommand,
+                                      [&](const roach::MotorCommand& c, const dds::SampleMeta&) {
+                                        std::lock_guard<std::mutex> lock(m);
+                                        if (c.robot_id() == o.robot_id)
+                                          command = c;
+                                      });
+
+  state::StateAssembler assembler;
+  int rollout = 0, step = 0, skipped = 0;
+  bool open = false;
+  bool seeded = false;
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / o.rate_hz));
+  auto next = std::chrono::steady_clock::now();
+  auto close = [&](const char* why) {
+    if (!open)
+      return;
+    if (step >= 2) {
+      writer.end_rollout();
+      std::printf("rollout %d: %d steps (%s)\n", rollout, step, why);
+      std::fflush(stdout);
+      ++rollout;
+    } else {
+      writer.abort_rollout();
+    }
+    open = false;
+    step = 0;
+  };
+  while (!app.stop_requested() && (o.rollouts == 0 || rollout < o.rollouts)) {
+    next += period;
+    if (!app.sleep_until(next))
+      break;
+    decltype(pose) p;
+    decltype(tele) t;
+    decltype(features) f;
+    decltype(command) c;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      p = pose;
+      t = tele;
+      f = features;
+      c = command;
+    }
+    const std::int64_t now = wall_now_ns();
+    const bool inputs_ok =
+        p && t && p->tracking_valid() && now - p->receive_time_ns() < 200'000'000 &&
+        now - t->gateway_receive_time_ns() < 350'000'000 &&
+        (o.feature_dim == 0 || (f && static_cast<int>(f->features().size()) == o.feature_dim));
+    if (!inputs_ok) {
+      ++skipped;
+      close("inputs missing or stale");
+      assembler.reset();
+      seeded = false;
+      continue;
+    }
+    state::PoseSample ps;
+    ps.t = p->receive_time_ns() * 1e-9;
+    ps.x = p->position_m().x();
+    ps.y = p->position_m().y();
+    ps.z = p->position_m().z();
+    ps.qx = p->orientation().x();
+    ps.qy = p->orientation().y();
+    ps.qz = p->orientation().z();
+    ps.qw = p->orientation().w();
+    state::TelemetrySample ts;
+    ts.t = t->gateway_receive_time_ns() * 1e-9;
+    ts.crank_left_rad = t->crank_angle_left_rad();
+    ts.crank_right_rad = t->crank_angle_right_rad();
+    ts.gyro_x = t->gyro_rad_s().x();
+    ts.gyro_y = t->gyro_rad_s().y();
+    ts.gyro_z = t->gyro_rad_s().z();
+    ts.bemf_left_v = t->bemf_left_v();
+    ts.bemf_right_v = t->bemf_right_v();
+    ts.battery_v = t->battery_v();
+    const auto s = assembler.update(ps, ts);
+    if (!s)
+      continue;
+    if (!seeded) {  // the first sample after a gap only seeds the finite differences
+      seeded = true;
+      continue;
+    }
+    // The command being executed now acts during (t, t + 1]; a stale or stopping one is zero.
+    state::Action a{0.0, 0.0};
+    if (c && c->mode() == roach::DRIVE_VELOCITY && c->expiry_time_ns() > now) {
+      a = {c->left_rate_hz(), c->right_rate_hz()};
+    }
+    if (!open) {
+      writer.begin_rollout(rollout);
+      open = true;
+    }
+    writer.add_step(ns_to_s(now), step, terrain, *s, a,
+                    o.feature_dim > 0 ? f->features().data() : nullptr);
+    if (++step >= o.steps)
+      close("complete");
+  }
+  close("stopped");
+  std::printf("%d rollouts, %llu rows -> %s (%d ticks skipped for missing inputs)\n", rollout,
+              static_cast<unsigned long long>(writer.committed_rows()), o.out.c_str(), skipped);
+  return 0;
+}
+
+}  // namespace
+
+void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs) {
+  auto o = std::make_shared<RecordOptions>();
+  auto* cmd = app.add_subcommand(
+      "record", "Record live topics (pose, telemetry, features, commands) into a dataset");
+  cmd->add_option("--out", o->out, "Dataset folder to create")->required();
+  cmd->add_option("--terrain", o->terrain, "Terrain label of the rows (or unknown)")
+      ->capture_default_str();
+  cmd->add_option("--rollouts", o->rollouts, "Rollouts to record (0: until stopped)")
+      ->capture_default_str();
+  cmd->add_option("--steps", o->steps, "Steps per rollout")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  cmd->add_option("--feature-dim", o->feature_dim, "Record TerrainFeatures of this size (0: none)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  cmd->add_option("--body-id", o->body_id, "Mocap rigid body (-1: the first seen)")
+      ->capture_default_str();
+  cmd->add_option("--robot-id", o->robot_id, "Robot radio address")->capture_default_str();
+  verbs.push_back({cmd, [o, &service] { return record(service, *o); }});
+}
+
+}  // namespace roachlab::cli
