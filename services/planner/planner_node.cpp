@@ -123,7 +123,8 @@ bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pos
   return true;
 }
 
-void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason) {
+void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason,
+                       std::int64_t input_time_ns) {
   roach::MotorCommand c;
   c.robot_id(config_.robot_id);
   c.sequence_number(sequence_++);
@@ -133,6 +134,7 @@ void PlannerNode::send(const state::Action& action, bool stop, const std::string
   c.left_rate_hz(static_cast<float>(stop ? 0.0 : action[0]));
   c.right_rate_hz(static_cast<float>(stop ? 0.0 : action[1]));
   c.source(status_.snapshot().service());
+  c.input_time_ns(input_time_ns);
   command_writer_->write(c);
   executing_ = stop ? state::Action{0.0, 0.0} : action;
   if (stop && reason != stop_reason_) {
@@ -314,7 +316,7 @@ void PlannerNode::step(std::int64_t step_index) {
   }
   planning::ControlOutput out;
   controller_->act(input, out);
-  send(out.action, false, "");
+  send(out.action, false, "", p.receive_time_ns());
   publish_status(&out, true, "", pose_age, tele_age, feat_age);
   ++status_.counter("planning_steps");
   status_.set("planning_us_last", static_cast<std::uint64_t>(out.planning_seconds * 1e6));
@@ -336,6 +338,7 @@ void PlannerNode::run() {
                           stop_reason_ == "mode stop" || stop_reason_ == "waiting for a path" ||
                           stop_reason_ == "step limit";
       status_.set_state(normal ? roach::SERVICE_RUNNING : roach::SERVICE_DEGRADED, stop_reason_);
+      status_.set("offered_deadline_misses", command_writer_->counters().deadline_missed.load());
       status_.publish();
       last_status = Clock::now();
     }

@@ -57,7 +57,8 @@ class PlannerNode {
     std::optional<roach::PathSpec> path;
   };
   void step(std::int64_t step_index);
-  void send(const state::Action& action, bool stop, const std::string& reason);
+  void send(const state::Action& action, bool stop, const std::string& reason,
+            std::int64_t input_time_ns = 0);
   void publish_status(const planning::ControlOutput* out, bool active, const std::string& reason,
                       double pose_age, double telemetry_age, double features_age);
   bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);

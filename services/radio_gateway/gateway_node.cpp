@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <variant>
+#include <vector>
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
@@ -119,7 +121,35 @@ void GatewayNode::publish_telemetry(const radio::Reply& reply, Clock::time_point
   ++telemetry_published_;
 }
 
+void GatewayNode::record_loop_latency(const radio::Decision& d, const radio::RobotLink& link) {
+  if (d.input_time_ns <= 0 || (measured_any_ && d.sequence == last_measured_sequence_))
+    return;
+  measured_any_ = true;
+  last_measured_sequence_ = d.sequence;
+  const auto since_write = std::chrono::steady_clock::now() - link.last_write();
+  const std::int64_t written =
+      wall_now_ns() - std::chrono::duration_cast<std::chrono::nanoseconds>(since_write).count();
+  loop_latency_ms_.push_back((written - d.input_time_ns) * 1e-6);
+  if (loop_latency_ms_.size() > 600)
+    loop_latency_ms_.pop_front();
+}
+
 void GatewayNode::update_link_counters(const radio::RobotLink& link) {
+  if (!loop_latency_ms_.empty()) {
+    std::vector<double> sorted(loop_latency_ms_.begin(), loop_latency_ms_.end());
+    std::sort(sorted.begin(), sorted.end());
+    auto at = [&](double q) {
+      return static_cast<std::uint64_t>(std::max(
+          0.0,
+          sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()))] * 1000));
+    };
+    status_.set("loop_latency_us_p50", at(0.5));
+    status_.set("loop_latency_us_p99", at(0.99));
+    status_.set("loop_latency_samples", sorted.size());
+  }
+  if (command_reader_) {
+    status_.set("command_deadline_misses", command_reader_->counters().deadline_missed.load());
+  }
   const auto s = link.stats();
   status_.set("frames_ok", s.frames_ok);
   status_.set("checksum_errors", s.checksum_errors);
@@ -184,6 +214,7 @@ void GatewayNode::control(radio::RobotLink& link) {
           reply = link.set_thrust(units::fraction_to_pwm(d.left), units::fraction_to_pwm(d.right));
         }
         last_exchange = link.last_write();
+        record_loop_latency(d, link);
         status_.set_state(roach::SERVICE_RUNNING);
         break;
       }

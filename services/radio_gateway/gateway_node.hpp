@@ -8,6 +8,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <mutex>
 #include <string>
 
@@ -45,6 +46,7 @@ class GatewayNode {
   void control(radio::RobotLink& link);
   void publish_telemetry(const radio::Reply& reply, std::chrono::steady_clock::time_point sent);
   void update_link_counters(const radio::RobotLink& link);
+  void record_loop_latency(const radio::Decision& d, const radio::RobotLink& link);
 
   runtime::ServiceApp& app_;
   GatewayConfig config_;
@@ -52,6 +54,9 @@ class GatewayNode {
   std::unique_ptr<dds::Writer<roach::RobotTelemetry>> telemetry_writer_;
   std::unique_ptr<dds::Reader<roach::MotorCommand>> command_reader_;
   radio::TelemetryConverter converter_;
+  std::deque<double> loop_latency_ms_;  // mocap frame received -> command bytes written
+  std::uint32_t last_measured_sequence_ = 0;
+  bool measured_any_ = false;
 
   std::mutex mutex_;
   std::condition_variable wake_;

@@ -8,9 +8,15 @@ target_link_libraries(roachlab_system_harness PUBLIC roachlab_dds GTest::gtest
 
 # roachlab_system_test(<name> SOURCE <file> LIBS ... BINARIES <TARGET>=<MACRO> ...)
 function(roachlab_system_test name)
-  cmake_parse_arguments(ARG "" "SOURCE" "LIBS;BINARIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "SOURCE;LABEL;TIMEOUT" "LIBS;BINARIES" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL system)
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
   roachlab_add_gtest(${name} SOURCES ${ARG_SOURCE} LIBS roachlab_system_harness ${ARG_LIBS}
-    LABELS system TIMEOUT 120)
+    LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
   foreach(pair IN LISTS ARG_BINARIES)
     string(REPLACE "=" ";" parts "${pair}")
     list(GET parts 0 target)
@@ -35,5 +41,8 @@ roachlab_system_test(planner_loop_test SOURCE planner_loop_test.cpp
 roachlab_system_test(gateway_reconnect_test SOURCE gateway_reconnect_test.cpp LIBS roachlab_twin
   BINARIES radio_gateway=RADIO_GATEWAY_PATH roachlab=ROACHLAB_PATH)
 roachlab_system_test(recorder_test SOURCE recorder_test.cpp LIBS roachlab_data
+  BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
+           roachlab=ROACHLAB_PATH)
+roachlab_system_test(planner_soak_test SOURCE planner_soak_test.cpp LABEL long TIMEOUT 400
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)

@@ -63,6 +63,7 @@ Decision CommandGate::decide(std::int64_t wall_ns, std::int64_t mono_ns) const {
   }
   const auto& c = latest_->command;
   d.sequence = c.sequence_number();
+  d.input_time_ns = c.input_time_ns();
   if (c.mode() == roach::DRIVE_STOP) {
     // Stopped is already the safe state: a stop never expires into anything else.
     d.action = Action::kStop;

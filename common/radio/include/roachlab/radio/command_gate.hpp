@@ -33,7 +33,8 @@ struct Decision {
   double right = 0.0;
   bool clamped = false;
   std::uint32_t sequence = 0;
-  std::string reason;  // why a failsafe or stop, "" when driving
+  std::int64_t input_time_ns = 0;  // the command's input time (its newest pose), 0 if unknown
+  std::string reason;              // why a failsafe or stop, "" when driving
   // kDrive only: the monotonic time at which this decision turns into a failsafe if nothing new
   // arrives (the earlier of the timeout and the command's expiry). Wake up then.
   std::int64_t valid_until_mono_ns = 0;
