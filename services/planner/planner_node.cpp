@@ -119,8 +119,21 @@ bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pos
   task_ = task;
   tracker_.emplace(task_->path);
   finished_ = false;
+  executed_.clear();
+  cost_reported_ = false;
   log::info("path '", spec.name(), "' revision ", spec.revision(), ": ", pts.size(), " waypoints");
   return true;
+}
+
+void PlannerNode::report_executed_cost(const char* why) {
+  if (cost_reported_ || !task_ || executed_.size() < 2)
+    return;
+  cost_reported_ = true;
+  const auto cost = planning::executed_path_cost(task_->path, executed_, task_->weights);
+  log::info("path ", why, " after ", executed_.size(), " steps: the paper's cost ", cost.mean(),
+            " per point");
+  status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(cost.mean() * 1000));
+  status_.set("executed_steps", executed_.size());
 }
 
 void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason,
@@ -282,15 +295,19 @@ void PlannerNode::step(std::int64_t step_index) {
     tracker_->update(here.x, here.y);
     if (tracker_->finished()) {
       if (!finished_)
-        log::info("path finished after ", step_index, " steps");
+        report_executed_cost("finished");
       finished_ = true;
       return stop("path finished");
     }
   }
   if (planning::off_arena(config_.arena, here.x, here.y))
     return stop("robot left the arena");
-  if (config_.max_steps > 0 && step_index >= config_.max_steps)
+  if (config_.max_steps > 0 && static_cast<int>(executed_.size()) >= config_.max_steps) {
+    report_executed_cost("step limit");
     return stop("step limit");
+  }
+  if (task_)
+    executed_.push_back(here);
 
   planning::ControlInput input;
   input.state = *s;

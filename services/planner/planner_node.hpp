@@ -62,6 +62,7 @@ class PlannerNode {
   void publish_status(const planning::ControlOutput* out, bool active, const std::string& reason,
                       double pose_age, double telemetry_age, double features_age);
   bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);
+  void report_executed_cost(const char* why);
 
   runtime::ServiceApp& app_;
   PlannerConfig config_;
@@ -88,6 +89,8 @@ class PlannerNode {
   std::uint32_t sequence_ = 0;
   std::uint32_t robot_time_wraps_ = 0;
   std::uint32_t last_robot_time_ = 0;
+  std::vector<planning::Pose2> executed_;  // the robot's poses while following this path
+  bool cost_reported_ = false;
   std::string stop_reason_;
   bool finished_ = false;
 };
