@@ -12,34 +12,11 @@
 namespace roachlab::data {
 namespace {
 
-constexpr double kSetpointPerRevS = 65.536;  // counts per ms per rev/s
-constexpr double kGyroLsbPerDegS = 16.4;
-constexpr double kBemfVPerCount = 3.3 / 1024.0;
-constexpr double kBatteryVPerCount = 4.2 / 930.0;
-
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
-}
-
-state::PoseSample pose_of(const sim::GroundTruth& g) {
-  state::PoseSample p;
-  p.t = g.time;
-  p.x = g.position[0];
-  p.y = g.position[1];
-  p.z = g.position[2];
-  p.qw = g.quaternion[0];
-  p.qx = g.quaternion[1];
-  p.qy = g.quaternion[2];
-  p.qz = g.quaternion[3];
-  p.valid = true;
-  return p;
-}
-
-std::int32_t to_counts_per_ms(double rev_s) {
-  return static_cast<std::int32_t>(std::lround(rev_s * kSetpointPerRevS));
 }
 
 struct RolloutResult {
@@ -70,7 +47,8 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
   state::StateAssembler assembler;
   TelemetryToSample telemetry;
   // Reference sample at rest, one control period before step 0.
-  assembler.update(pose_of(sim.ground_truth()), telemetry.convert(sim.telemetry()));
+  assembler.update(planning::pose_from_ground_truth(sim.ground_truth()),
+                   telemetry.convert(sim.telemetry()));
   sim.advance(cs.control_period);
 
   std::vector<float> features;
@@ -95,7 +73,7 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
       return out;
     }
     const std::optional<state::State> s =
-        assembler.update(pose_of(g), telemetry.convert(sim.telemetry()));
+        assembler.update(planning::pose_from_ground_truth(g), telemetry.convert(sim.telemetry()));
     if (!s) {
       out.diverged = true;
       return out;
@@ -103,7 +81,8 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
     int steering = 0;
     const state::Action a = policy.next(*s, &steering);
     out.steered += steering != 0 ? 1 : 0;
-    sim.set_velocity_setpoint(to_counts_per_ms(a[0]), to_counts_per_ms(a[1]));
+    sim.set_velocity_setpoint(planning::setpoint_counts_per_ms(a[0]),
+                              planning::setpoint_counts_per_ms(a[1]));
     out.rows.add_row(g.time - t0, id, step, static_cast<std::int32_t>(g.terrain), *s, a,
                      features.empty() ? nullptr : features.data());
     sim.advance(cs.control_period);
@@ -147,34 +126,6 @@ state::Action RandomPolicy::next(const state::State& s, int* steering) {
   const double left = uniform(p.min_rev_s, p.max_rev_s);
   const double right = uniform(p.min_rev_s, p.max_rev_s);
   return {left, right};
-}
-
-state::TelemetrySample TelemetryToSample::convert(const sim::RobotTelemetry& raw) {
-  if (have_last_) {
-    unwrapped_l_ += static_cast<std::int32_t>(static_cast<std::uint32_t>(raw.posL) -
-                                              static_cast<std::uint32_t>(last_l_));
-    unwrapped_r_ += static_cast<std::int32_t>(static_cast<std::uint32_t>(raw.posR) -
-                                              static_cast<std::uint32_t>(last_r_));
-  } else {
-    unwrapped_l_ = raw.posL;
-    unwrapped_r_ = raw.posR;
-    have_last_ = true;
-  }
-  last_l_ = raw.posL;
-  last_r_ = raw.posR;
-  constexpr double kRadPerCount = 2.0 * M_PI / 65536.0;
-  constexpr double kGyro = M_PI / 180.0 / kGyroLsbPerDegS;
-  state::TelemetrySample t;
-  t.crank_left_rad = static_cast<double>(unwrapped_l_) * kRadPerCount;
-  t.crank_right_rad = static_cast<double>(unwrapped_r_) * kRadPerCount;
-  t.gyro_x = raw.gyroX * kGyro;
-  t.gyro_y = raw.gyroY * kGyro;
-  t.gyro_z = raw.gyroZ * kGyro;
-  t.bemf_left_v = raw.bemfL * kBemfVPerCount;
-  t.bemf_right_v = raw.bemfR * kBemfVPerCount;
-  t.battery_v = raw.vBatt * kBatteryVPerCount;
-  t.t = raw.time_us * 1e-6;
-  return t;
 }
 
 Dataset collect(const CollectionSettings& cs, CollectionReport* report) {

@@ -39,6 +39,27 @@ state::TelemetrySample telemetry_from_robot(const sim::RobotTelemetry& r, const 
   return t;
 }
 
+state::TelemetrySample SimTelemetryConverter::convert(const sim::RobotTelemetry& raw) {
+  auto delta = [](std::int32_t now, std::int32_t before) {
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(now) -
+                                     static_cast<std::uint32_t>(before));
+  };
+  if (have_last_) {
+    unwrapped_l_ += delta(raw.posL, last_l_);
+    unwrapped_r_ += delta(raw.posR, last_r_);
+  } else {
+    unwrapped_l_ = raw.posL;
+    unwrapped_r_ = raw.posR;
+    have_last_ = true;
+  }
+  last_l_ = raw.posL;
+  last_r_ = raw.posR;
+  state::TelemetrySample t = telemetry_from_robot(raw, scales_);
+  t.crank_left_rad = sim::counts_to_rad(static_cast<double>(unwrapped_l_));
+  t.crank_right_rad = sim::counts_to_rad(static_cast<double>(unwrapped_r_));
+  return t;
+}
+
 std::int32_t setpoint_counts_per_ms(double rev_per_s) {
   return static_cast<std::int32_t>(std::lround(rev_per_s * sim::kCountsPerMsPerHz));
 }
@@ -57,13 +78,14 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
   sim.reset(settings.sim_seed, settings.start);
   controller.reset();
   state::StateAssembler assembler;
+  SimTelemetryConverter telemetry(settings.scales);
   PathTracker tracker(task.path, settings.finish_tolerance);
   r.states.reserve(static_cast<std::size_t>(settings.max_steps) + 1);
   r.trajectory.reserve(r.states.capacity());
 
   for (int k = 0; k < settings.settle_steps; ++k) {
     assembler.update(pose_from_ground_truth(sim.ground_truth()),
-                     telemetry_from_robot(sim.telemetry(), settings.scales));
+                     telemetry.convert(sim.telemetry()));
     sim.stop_motors();
     sim.advance(settings.control_period);
   }
@@ -78,8 +100,8 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
   for (int step = 0;; ++step) {
     const sim::GroundTruth truth = sim.ground_truth();
     r.diverged = r.diverged || truth.diverged;
-    const auto s = assembler.update(pose_from_ground_truth(truth),
-                                    telemetry_from_robot(sim.telemetry(), settings.scales));
+    const auto s =
+        assembler.update(pose_from_ground_truth(truth), telemetry.convert(sim.telemetry()));
     if (!s)
       throw std::logic_error("runner: the simulator pose was rejected");
     r.states.push_back(*s);

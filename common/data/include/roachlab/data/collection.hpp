@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "roachlab/data/dataset.hpp"
+#include "roachlab/planning/runner.hpp"
 #include "roachlab/sim/simulator.hpp"
 
 namespace roachlab::data {
@@ -96,17 +97,8 @@ struct CollectionReport {
 // settings (and rethrows the first exception of a worker).
 Dataset collect(const CollectionSettings& settings, CollectionReport* report = nullptr);
 
-// The live telemetry -> TelemetrySample conversion used above (exposed for tests): unwraps the
-// 32-bit crank counters across calls.
-class TelemetryToSample {
- public:
-  state::TelemetrySample convert(const sim::RobotTelemetry& raw);
-  void reset() { have_last_ = false; }
-
- private:
-  bool have_last_ = false;
-  std::int32_t last_l_ = 0, last_r_ = 0;
-  std::int64_t unwrapped_l_ = 0, unwrapped_r_ = 0;
-};
+// The telemetry -> TelemetrySample conversion used above: the planner's, so that collected
+// states and planned-on states are built the same way (unwraps the 32-bit crank counters).
+using TelemetryToSample = planning::SimTelemetryConverter;
 
 }  // namespace roachlab::data

@@ -72,6 +72,21 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
 state::PoseSample pose_from_ground_truth(const sim::GroundTruth& truth);
 state::TelemetrySample telemetry_from_robot(const sim::RobotTelemetry& raw,
                                             const SensorScales& scales = {});
+// The simulator's raw telemetry -> TelemetrySample across a run: unwraps the 32-bit crank
+// counters between calls (telemetry_from_robot converts one sample on its own). The runner and the
+// data collection both use it, so training states and planning states are built the same way.
+class SimTelemetryConverter {
+ public:
+  explicit SimTelemetryConverter(SensorScales scales = {}) : scales_(scales) {}
+  state::TelemetrySample convert(const sim::RobotTelemetry& raw);
+  void reset() { have_last_ = false; }
+
+ private:
+  SensorScales scales_;
+  bool have_last_ = false;
+  std::int32_t last_l_ = 0, last_r_ = 0;
+  std::int64_t unwrapped_l_ = 0, unwrapped_r_ = 0;
+};
 // rev/s -> firmware setpoint (crank counts per ms), rounded.
 std::int32_t setpoint_counts_per_ms(double rev_per_s);
 // The arena rectangle of a simulator arena configuration.
