@@ -46,3 +46,9 @@ roachlab_system_test(recorder_test SOURCE recorder_test.cpp LIBS roachlab_data
 roachlab_system_test(planner_soak_test SOURCE planner_soak_test.cpp LABEL long TIMEOUT 400
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)
+
+add_test(NAME system.mocap_multicast_in_a_network_namespace
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/mocap_multicast_test.sh" $<TARGET_FILE:sim>
+          $<TARGET_FILE:mocap> $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
+set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
+  LABELS "system" TIMEOUT 60)

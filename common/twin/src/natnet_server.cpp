@@ -183,9 +183,10 @@ void NatnetServer::maybe_send_frame(const sim::GroundTruth& truth, Clock::time_p
       data_.send_to(bytes.data(), bytes.size(), {config_.multicast_group, config_.data_port});
     } catch (const io::IoError&) {
     }
+  } else {
+    for (const auto& c : clients_)
+      send_to(bytes, c.endpoint);  // unicast mode, as Motive
   }
-  for (const auto& c : clients_)
-    send_to(bytes, c.endpoint);
 }
 
 }  // namespace roachlab::twin
