@@ -65,8 +65,13 @@ fi
 
 echo "setup.sh: configuring $build_dir ($build_type, sanitizers $sanitize)"
 mkdir -p "$build_dir"
+launcher=()
+# ccache is optional (not in packages.txt): when a developer has it, rebuilds get cheap.
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" \
-  -DROACHLAB_SANITIZE="$sanitize" >"$build_dir/configure.log" 2>&1 || {
+  -DROACHLAB_SANITIZE="$sanitize" "${launcher[@]}" >"$build_dir/configure.log" 2>&1 || {
   cat "$build_dir/configure.log" >&2
   echo "setup.sh: configure failed (log above)" >&2
   exit 1

@@ -4,14 +4,13 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/lab_import.hpp"
 #include "roachlab/data/training_data.hpp"
+#include "roachlab/experiments/plot.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/learning/training.hpp"
@@ -30,49 +29,6 @@ sim::Terrain terrain_or_throw(const std::string& name) {
     throw std::invalid_argument("unknown terrain '" + name + "' (carpet, styrofoam, gravel, turf)");
   }
   return t;
-}
-
-// Draws the desired and the executed path (world frame, metres) as a PNG.
-void plot_paths(const planning::Path& path, const std::vector<planning::Pose2>& executed,
-                const std::string& file, const std::string& title) {
-  double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
-  auto grow = [&](double x, double y) {
-    min_x = std::min(min_x, x);
-    max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y);
-    max_y = std::max(max_y, y);
-  };
-  for (const auto& w : path.waypoints())
-    grow(w.x, w.y);
-  for (const auto& p : executed)
-    grow(p.x, p.y);
-  const double span = std::max({max_x - min_x, max_y - min_y, 0.5}) * 1.15;
-  const double cx = (min_x + max_x) / 2, cy = (min_y + max_y) / 2;
-  const int size = 640;
-  cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](double x, double y) {
-    return cv::Point(static_cast<int>((x - cx) / span * size + size / 2),
-                     static_cast<int>(size / 2 - (y - cy) / span * size));
-  };
-  for (double g = std::floor(cx - span); g <= cx + span; g += 0.5) {  // 0.5 m grid
-    cv::line(img, px(g, cy - span), px(g, cy + span), cv::Scalar(235, 235, 235));
-    cv::line(img, px(cx - span, g), px(cx + span, g), cv::Scalar(235, 235, 235));
-  }
-  const auto& w = path.waypoints();
-  for (std::size_t i = 1; i < w.size(); ++i) {
-    cv::line(img, px(w[i - 1].x, w[i - 1].y), px(w[i].x, w[i].y), cv::Scalar(60, 160, 60), 3,
-             cv::LINE_AA);
-  }
-  for (std::size_t i = 1; i < executed.size(); ++i) {
-    cv::line(img, px(executed[i - 1].x, executed[i - 1].y), px(executed[i].x, executed[i].y),
-             cv::Scalar(200, 60, 30), 2, cv::LINE_AA);
-  }
-  cv::putText(img, title, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  cv::putText(img, "green: desired path   blue: executed   grid 0.5 m", cv::Point(10, size - 12),
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  if (!cv::imwrite(file, img))
-    throw std::runtime_error("cannot write " + file);
 }
 
 }  // namespace
@@ -271,73 +227,73 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_flag("--fix-first-action", o->fix_first, "MPC latency compensation");
     cmd->add_flag("!--no-latency", o->latency, "Apply each action at once (no one-step latency)");
     cmd->add_option("--plot", o->plot, "Write the first run's paths as a PNG");
-    verbs.push_back({cmd, [o] {
-                       const auto kind = *planning::path_kind_from_name(o->path);
-                       std::unique_ptr<learning::DynamicsModel> model;
-                       if (o->controller == "mpc") {
-                         if (o->model.empty()) {
-                           throw std::invalid_argument("--controller mpc needs --model <file>");
-                         }
-                         model = learning::load_model(o->model);
-                         if (model->conditioning_dim() != 0) {
-                           throw std::invalid_argument(
-                               "follow runs plain models (conditioned ones: the planner service)");
-                         }
-                       }
-                       double sum = 0, sum2 = 0;
-                       int finished = 0;
-                       for (int r = 0; r < o->runs; ++r) {
-                         sim::SimConfig sc;
-                         sc.arena = sim::ArenaConfig::uniform(terrain_or_throw(o->terrain));
-                         sim::Simulator simulator(sc);
-                         planning::RunSettings rs;
-                         rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);
-                         rs.max_steps = o->max_steps;
-                         rs.command_latency = o->latency;
-                         const planning::Task task = planning::make_task(
-                             kind, {rs.start.x, rs.start.y, rs.start.yaw}, o->scale);
-                         std::unique_ptr<planning::Controller> controller;
-                         if (model) {
-                           planning::MpcSettings ms;
-                           ms.samples = o->samples;
-                           ms.horizon = o->horizon;
-                           ms.fix_first_action = o->fix_first;
-                           ms.seed = rs.sim_seed;
-                           controller = std::make_unique<planning::RandomShootingMpc>(
-                               std::make_unique<planning::LearnedMotionModel>(*model), ms);
-                         } else {
-                           controller = std::make_unique<planning::DifferentialDrive>();
-                         }
-                         const auto res =
-                             planning::run_closed_loop(simulator, *controller, task, rs);
-                         const double c = res.cost.mean();
-                         sum += c;
-                         sum2 += c * c;
-                         finished += res.finished ? 1 : 0;
-                         double plan_ms = 0;
-                         for (double p : res.planning_seconds)
-                           plan_ms += p * 1e3;
-                         std::printf(
-                             "run %d: cost %.3f per point, %d steps, %s, planning %.2f ms "
-                             "mean\n",
-                             r + 1, c, res.steps, res.finished ? "finished" : "not finished",
-                             res.steps > 0 ? plan_ms / res.steps : 0.0);
-                         if (r == 0 && !o->plot.empty()) {
-                           plot_paths(task.path, res.trajectory, o->plot,
-                                      o->controller + " on " + o->terrain + ", " + o->path +
-                                          " path: cost " + std::to_string(c));
-                           std::printf("plot: %s\n", o->plot.c_str());
-                         }
-                       }
-                       const double mean = sum / o->runs;
-                       const double sd = std::sqrt(std::max(0.0, sum2 / o->runs - mean * mean));
-                       std::printf(
-                           "%s, %s path on %s: cost %.3f +/- %.3f over %d runs (%d "
-                           "finished)\n",
-                           o->controller.c_str(), o->path.c_str(), o->terrain.c_str(), mean, sd,
-                           o->runs, finished);
-                       return 0;
-                     }});
+    verbs.push_back(
+        {cmd, [o] {
+           const auto kind = *planning::path_kind_from_name(o->path);
+           std::unique_ptr<learning::DynamicsModel> model;
+           if (o->controller == "mpc") {
+             if (o->model.empty()) {
+               throw std::invalid_argument("--controller mpc needs --model <file>");
+             }
+             model = learning::load_model(o->model);
+             if (model->conditioning_dim() != 0) {
+               throw std::invalid_argument(
+                   "follow runs plain models (conditioned ones: the planner service)");
+             }
+           }
+           double sum = 0, sum2 = 0;
+           int finished = 0;
+           for (int r = 0; r < o->runs; ++r) {
+             sim::SimConfig sc;
+             sc.arena = sim::ArenaConfig::uniform(terrain_or_throw(o->terrain));
+             sim::Simulator simulator(sc);
+             planning::RunSettings rs;
+             rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);
+             rs.max_steps = o->max_steps;
+             rs.command_latency = o->latency;
+             const planning::Task task =
+                 planning::make_task(kind, {rs.start.x, rs.start.y, rs.start.yaw}, o->scale);
+             std::unique_ptr<planning::Controller> controller;
+             if (model) {
+               planning::MpcSettings ms;
+               ms.samples = o->samples;
+               ms.horizon = o->horizon;
+               ms.fix_first_action = o->fix_first;
+               ms.seed = rs.sim_seed;
+               controller = std::make_unique<planning::RandomShootingMpc>(
+                   std::make_unique<planning::LearnedMotionModel>(*model), ms);
+             } else {
+               controller = std::make_unique<planning::DifferentialDrive>();
+             }
+             const auto res = planning::run_closed_loop(simulator, *controller, task, rs);
+             const double c = res.cost.mean();
+             sum += c;
+             sum2 += c * c;
+             finished += res.finished ? 1 : 0;
+             double plan_ms = 0;
+             for (double p : res.planning_seconds)
+               plan_ms += p * 1e3;
+             std::printf(
+                 "run %d: cost %.3f per point, %d steps, %s, planning %.2f ms "
+                 "mean\n",
+                 r + 1, c, res.steps, res.finished ? "finished" : "not finished",
+                 res.steps > 0 ? plan_ms / res.steps : 0.0);
+             if (r == 0 && !o->plot.empty()) {
+               experiments::plot_paths(task.path, {{res.trajectory, ""}}, o->plot,
+                                       o->controller + " on " + o->terrain + ", " + o->path +
+                                           " path: cost " + std::to_string(c));
+               std::printf("plot: %s\n", o->plot.c_str());
+             }
+           }
+           const double mean = sum / o->runs;
+           const double sd = std::sqrt(std::max(0.0, sum2 / o->runs - mean * mean));
+           std::printf(
+               "%s, %s path on %s: cost %.3f +/- %.3f over %d runs (%d "
+               "finished)\n",
+               o->controller.c_str(), o->path.c_str(), o->terrain.c_str(), mean, sd, o->runs,
+               finished);
+           return 0;
+         }});
   }
 }
 

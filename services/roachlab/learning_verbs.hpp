@@ -16,6 +16,8 @@ struct Verb {
 };
 
 void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs);
+// `roachlab experiments`: the paper's evaluation suite (roachlab_experiments).
+void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs);
 // `roachlab record` needs the service runtime (DDS config, stop requests).
 void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 

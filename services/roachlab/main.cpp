@@ -211,6 +211,7 @@ int main(int argc, char** argv) {
 
   std::vector<roachlab::cli::Verb> verbs;
   roachlab::cli::add_learning_verbs(cli, verbs);
+  roachlab::cli::add_experiments_verb(cli, verbs);
   roachlab::cli::add_record_verb(cli, app, verbs);
 
   app.set_default_log_level("warn");

@@ -628,6 +628,43 @@ Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids)
   return out;
 }
 
+Dataset concat_datasets(const std::vector<const Dataset*>& parts) {
+  Dataset out;
+  if (parts.empty())
+    return out;
+  for (const Dataset* p : parts)
+    if (p == nullptr)
+      throw std::invalid_argument("concat_datasets: null data set");
+  out.info = parts.front()->info;
+  out.info.rollout_names.clear();
+  out.info.source.clear();
+  std::unordered_set<std::int32_t> seen;
+  std::size_t rows = 0;
+  for (const Dataset* p : parts)
+    rows += p->size();
+  out.reserve(rows);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Dataset& d = *parts[k];
+    const DatasetInfo& a = parts.front()->info;
+    if (d.info.feature_dim != a.feature_dim || d.info.feature_extractor != a.feature_extractor ||
+        d.info.terrain_names != a.terrain_names || d.info.control_period != a.control_period)
+      throw std::invalid_argument("concat_datasets: part " + std::to_string(k) +
+                                  " differs from part 0 in features, terrain names or period");
+    for (const std::int32_t id : rollout_ids(d))
+      if (!seen.insert(id).second)
+        throw std::invalid_argument("concat_datasets: rollout " + std::to_string(id) +
+                                    " appears in two parts");
+    for (const auto& [id, name] : d.info.rollout_names)
+      out.info.rollout_names[id] = name;
+    if (!d.info.source.empty())
+      out.info.source += (out.info.source.empty() ? "" : "; ") + d.info.source;
+    for (std::size_t i = 0; i < d.size(); ++i)
+      out.add_row(d.t[i], d.rollout[i], d.step[i], d.terrain[i], d.states[i], d.actions[i],
+                  d.features_of(i));
+  }
+  return out;
+}
+
 std::vector<std::string> field_names(int feature_dim) {
   std::vector<std::string> n;
   for (const Field& f : fields_for(feature_dim))

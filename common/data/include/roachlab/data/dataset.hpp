@@ -129,6 +129,11 @@ std::vector<std::int32_t> rollout_ids(const Dataset& ds);
 // Rows of the given rollouts (a copy; same info, rollout_names restricted to them).
 Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids);
 
+// The rows of several data sets, in order. They must agree on feature_dim, feature_extractor,
+// terrain_names and control_period, and no rollout id may appear in two of them
+// (std::invalid_argument otherwise). Sources are joined with "; ".
+Dataset concat_datasets(const std::vector<const Dataset*>& parts);
+
 // NPY field names in file order ("t", "rollout", "step", "terrain", "s_x", ..., "f_<F-1>").
 std::vector<std::string> field_names(int feature_dim);
 
