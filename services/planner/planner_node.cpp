@@ -132,7 +132,10 @@ void PlannerNode::report_executed_cost(const char* why) {
   const auto cost = planning::executed_path_cost(task_->path, executed_, task_->weights);
   log::info("path ", why, " after ", executed_.size(), " steps: the paper's cost ", cost.mean(),
             " per point");
-  status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(cost.mean() * 1000));
+  // The cost can be negative (the progress term rewards moving forward): counters are unsigned,
+  // so the value is the two's complement of the signed milli-cost (read it back as int64).
+  const auto milli = static_cast<std::int64_t>(std::llround(cost.mean() * 1000.0));
+  status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(milli));
   status_.set("executed_steps", executed_.size());
 }
 

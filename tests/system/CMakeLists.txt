@@ -52,3 +52,8 @@ add_test(NAME system.mocap_multicast_in_a_network_namespace
           $<TARGET_FILE:mocap> $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
 set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
   LABELS "system" TIMEOUT 60)
+
+# The same MPC in lockstep and over DDS: cost within 20% on the straight and left paths (~3 min).
+roachlab_system_test(planner_parity_test SOURCE planner_parity_test.cpp LIBS roachlab_data
+  LABEL long TIMEOUT 600
+  BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH)

@@ -1,7 +1,9 @@
 // The radio_gateway binary against the simulator twin's emulated robot radio (a real
 // pseudo-terminal), commanded over DDS by the `roachlab drive` binary:
 //  * telemetry from the simulated robot comes out as RobotTelemetry, consistent with the sim;
-//  * killing the commanding process (SIGKILL, no goodbye) stops the robot's legs within 300 ms.
+//  * killing the commanding process (SIGKILL, no goodbye) stops the robot's legs within 300 ms;
+//  * while a planner commands STOP, telemetry keeps coming (a planner waits for telemetry before
+//    it drives, so a gateway that went quiet when stopped could never be restarted).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -13,6 +15,7 @@
 
 #include "harness.hpp"
 #include "process.hpp"
+#include "roachlab/core/time.hpp"
 #include "roachlab/twin/realtime_twin.hpp"
 
 namespace {
@@ -76,6 +79,59 @@ TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
 
   gateway.kill(SIGTERM);
   EXPECT_EQ(gateway.wait(5s), 0) << "gateway did not exit cleanly on SIGTERM";
+  twin.stop();
+}
+
+TEST(GatewayFailsafe, TelemetryKeepsFlowingWhileStoppedByThePlanner) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 4;
+  cfg.radio_link = "/tmp/roachlab_failsafe_stop_test_" + std::to_string(getpid()) + "/radio0";
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("stop_test", kDomain));
+  std::atomic<int> telemetry{0};
+  auto reader = participant.create_reader(
+      roachlab::dds::topics::kRobotTelemetry,
+      [&](const roach::RobotTelemetry&, const roachlab::dds::SampleMeta&) { ++telemetry; });
+  auto writer = participant.create_writer(roachlab::dds::topics::kMotorCommand);
+  ChildProcess gateway(
+      roachlab::test::service_argv({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}, kDomain));
+  std::uint32_t seq = 0;
+  auto send = [&](roach::DriveMode mode, float rate) {
+    roach::MotorCommand c;
+    c.robot_id(1);
+    c.sequence_number(++seq);
+    c.issue_time_ns(roachlab::wall_now_ns());
+    c.expiry_time_ns(c.issue_time_ns() + 200'000'000);
+    c.mode(mode);
+    c.left_rate_hz(rate);
+    c.right_rate_hz(rate);
+    c.source("stop_test@test");
+    writer->write(c);
+  };
+  // Drive for 3 s (the gateway needs a moment to open the link), then STOP at 10 Hz for 2 s.
+  for (int i = 0; i < 30; ++i) {
+    send(roach::DRIVE_VELOCITY, 5.0F);
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_GT(telemetry.load(), 5) << "no telemetry while driving";
+  for (int i = 0; i < 5; ++i) {  // let the stop take effect
+    send(roach::DRIVE_STOP, 0.0F);
+    std::this_thread::sleep_for(100ms);
+  }
+  const int before = telemetry.load();
+  for (int i = 0; i < 20; ++i) {
+    send(roach::DRIVE_STOP, 0.0F);
+    std::this_thread::sleep_for(100ms);
+  }
+  const int while_stopped = telemetry.load() - before;
+  std::printf("%d telemetry samples in 2 s of STOP commands\n", while_stopped);
+  EXPECT_GE(while_stopped, 10);
+  const auto truth = twin.snapshot().truth;
+  EXPECT_LT(std::abs(truth.crank_rate[0]), 3.0) << "legs turn while stopped";
+  EXPECT_LT(std::abs(truth.crank_rate[1]), 3.0);
+  gateway.kill(SIGTERM);
+  EXPECT_EQ(gateway.wait(5s), 0);
   twin.stop();
 }
 

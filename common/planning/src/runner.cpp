@@ -1,5 +1,6 @@
 #include "roachlab/planning/runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -74,6 +75,9 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
                           const RunSettings& settings) {
   if (settings.max_steps < 0 || settings.settle_steps < 0 || !(settings.control_period > 0.0))
     throw std::invalid_argument("runner: bad settings");
+  if (!(settings.command_delay >= 0.0 && settings.command_delay < settings.control_period))
+    throw std::invalid_argument("runner: command_delay must be in [0, control_period)");
+  const double delay = settings.command_latency ? 0.0 : settings.command_delay;
   RunResult r;
   sim.reset(settings.sim_seed, settings.start);
   controller.reset();
@@ -134,8 +138,16 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
     }
     executing = apply;
     r.applied.push_back(apply);
+    // Whole 1 kHz ticks: the delay part, then the rest of the period (the period's tick count
+    // is unchanged by the split).
+    const auto period_ticks =
+        static_cast<std::int64_t>(std::llround(settings.control_period * 1000.0));
+    const std::int64_t delay_ticks =
+        std::min(period_ticks, static_cast<std::int64_t>(std::llround(delay * 1000.0)));
+    if (delay_ticks > 0)
+      sim.advance_ticks(delay_ticks);  // the previous setpoint is still the robot's
     sim.set_velocity_setpoint(setpoint_counts_per_ms(apply[0]), setpoint_counts_per_ms(apply[1]));
-    sim.advance(settings.control_period);
+    sim.advance_ticks(period_ticks - delay_ticks);
     ++r.steps;
   }
   sim.stop_motors();

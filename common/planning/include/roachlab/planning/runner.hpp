@@ -38,6 +38,11 @@ struct RunSettings {
   // One-step command latency, as on the real system: the action decided at step t takes
   // effect at step t + 1 (during [t, t+1) the robot runs the action decided at t - 1).
   bool command_latency = false;
+  // A fractional delay instead [s, 0 <= delay < control_period; ignored with command_latency]:
+  // the previous action keeps running for `command_delay` after each decision, then the new
+  // one takes over, as on the live system (mocap frame -> command bytes at the radio, ~10-30 ms,
+  // plus the radio's own latency).
+  double command_delay = 0.0;
   double finish_tolerance = 0.1;  // PathTracker: within this of the last waypoint [m]
   bool stop_when_finished = true;
   std::optional<ArenaBounds> arena;  // stop when the robot leaves it (shrunk by arena_margin)

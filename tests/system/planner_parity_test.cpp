@@ -1,0 +1,168 @@
+// The same MPC, the same model, the same seeds and start pose: once in-process in lockstep and
+// once over DDS as separate processes (sim, radio_gateway, mocap, planner). The paper's cost of
+// the executed path must agree within 20% (mean over the runs) on the straight and the left path
+// on carpet. The lockstep runs model the live system's command latency (RunSettings::
+// command_delay, 20 ms: mocap frame -> command bytes p50 ~12 ms plus the pose's mean age at
+// 120 Hz). Label `long` (~3 min): ctest --test-dir build -L long -R PlannerParity
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include "harness.hpp"
+#include "process.hpp"
+#include "roachlab/data/collection.hpp"
+#include "roachlab/data/training_data.hpp"
+#include "roachlab/learning/model.hpp"
+#include "roachlab/learning/training.hpp"
+#include "roachlab/planning/motion_model.hpp"
+#include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/runner.hpp"
+
+namespace {
+using namespace std::chrono_literals;
+using roachlab::test::ChildProcess;
+namespace fs = std::filesystem;
+namespace planning = roachlab::planning;
+constexpr int kDomain = 160;
+constexpr int kRuns = 4;
+constexpr double kLiveDelay = 0.02;  // [s]
+
+struct PathCase {
+  const char* name;
+  planning::PathKind kind;
+  int steps;
+};
+const PathCase kCases[] = {{"straight", planning::PathKind::kStraight, 80},
+                           {"left", planning::PathKind::kLeft, 150}};
+
+std::optional<std::uint64_t> find_counter(const roach::ServiceStatus& s, const std::string& name) {
+  for (const auto& c : s.counters())
+    if (c.name() == name)
+      return c.value();
+  return std::nullopt;
+}
+
+TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
+  const fs::path dir = fs::temp_directory_path() / ("roachlab_parity_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string model_file = (dir / "carpet.model").string();
+
+  // ---- a model trained in the simulator on carpet (150 rollouts, 200-200 plain model)
+  roachlab::data::CollectionSettings cs;
+  cs.sim.arena = roachlab::sim::ArenaConfig::uniform(roachlab::sim::Terrain::kCarpet);
+  cs.rollouts = 150;
+  cs.seed = 7;
+  const auto ds = roachlab::data::collect(cs);
+  roachlab::learning::PlainModelSettings ps;
+  ps.hidden = {200, 200};
+  roachlab::learning::PlainModel model(ps);
+  roachlab::learning::TrainSettings ts;
+  ts.epochs = 40;
+  roachlab::learning::train(
+      model, roachlab::data::to_training_data(ds, roachlab::data::Conditioning::kNone), ts);
+  model.save(model_file);
+
+  // ---- lockstep: the planner's default MPC (N 500, H 4, seed 1), start (0, 0, 0), seeds 1..K
+  double lockstep[2] = {0, 0};
+  for (int c = 0; c < 2; ++c) {
+    for (int k = 1; k <= kRuns; ++k) {
+      roachlab::sim::SimConfig sc;
+      sc.arena = cs.sim.arena;
+      roachlab::sim::Simulator sim(sc);
+      planning::RunSettings rs;
+      rs.sim_seed = static_cast<std::uint64_t>(k);
+      rs.max_steps = kCases[c].steps;
+      rs.command_delay = kLiveDelay;
+      const planning::Task task = planning::make_task(kCases[c].kind, {0, 0, 0});
+      planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(model),
+                                      planning::MpcSettings{});
+      const auto r = planning::run_closed_loop(sim, mpc, task, rs);
+      std::printf("lockstep %-8s seed %d: cost %.3f, %d steps\n", kCases[c].name, k, r.cost.mean(),
+                  r.steps);
+      lockstep[c] += r.cost.mean() / kRuns;
+    }
+  }
+
+  // ---- over DDS: one sim + gateway + mocap; per run a SimControl reset and a fresh planner
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("parity", kDomain));
+  roachlab::test::Collector<roach::ServiceStatus> status;
+  roachlab::test::Collector<roach::SimGroundTruth> truth;
+  auto st = participant.create_reader(roachlab::dds::topics::kServiceStatus, status.callback());
+  auto gt = participant.create_reader(roachlab::dds::topics::kSimGroundTruth, truth.callback());
+  auto control = participant.create_writer(roachlab::dds::topics::kSimControl);
+  const std::string port = std::to_string(20000 + (getpid() + 11) % 20000);
+  const std::string link = (dir / "radio0").string();
+  auto with = [](std::vector<std::string> v) {
+    return roachlab::test::service_argv(std::move(v), kDomain);
+  };
+  ChildProcess sim(with({SIM_PATH, "--seed", "1", "--radio-link", link, "--natnet-port", port,
+                         "--camera-rate", "0", "--ground-truth-rate", "20"}));
+  std::this_thread::sleep_for(1s);
+  ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", link}));
+  ChildProcess mocap(with(
+      {MOCAP_PATH, "--server", "127.0.0.1", "--command-port", port, "--interface", "127.0.0.1"}));
+  std::this_thread::sleep_for(2s);
+
+  double dds[2] = {0, 0};
+  std::uint32_t request = 100;
+  for (int c = 0; c < 2; ++c) {
+    for (int k = 1; k <= kRuns; ++k) {
+      roach::SimControl reset;
+      reset.robot_id(1);
+      reset.request_id(++request);
+      reset.seed(static_cast<std::uint64_t>(k));
+      reset.random_start(false);
+      control->write(reset);
+      const auto deadline = std::chrono::steady_clock::now() + 5s;
+      bool applied = false;
+      while (!applied && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(50ms);
+        const auto g = truth.samples();
+        applied = !g.empty() && g.back().run() == request;
+      }
+      ASSERT_TRUE(applied) << "the sim did not apply reset " << request;
+      std::this_thread::sleep_for(300ms);  // at rest, as after the lockstep reset
+      ChildProcess planner(with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path",
+                                 kCases[c].name, "--max-steps", std::to_string(kCases[c].steps)}));
+      std::optional<double> cost;
+      const auto run_deadline =
+          std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);
+      while (!cost && std::chrono::steady_clock::now() < run_deadline) {
+        std::this_thread::sleep_for(200ms);
+        for (const auto& s : status.samples()) {
+          if (s.pid() != static_cast<std::uint32_t>(planner.pid()) ||
+              std::string(s.service()).rfind("planner@", 0) != 0)
+            continue;
+          if (const auto v = find_counter(s, "executed_cost_per_point_x1000"))
+            cost = static_cast<double>(static_cast<std::int64_t>(*v)) / 1000.0;
+        }
+      }
+      planner.kill(SIGTERM);
+      EXPECT_EQ(planner.wait(5s), 0);
+      ASSERT_TRUE(cost.has_value()) << kCases[c].name << " run " << k << ": no executed cost";
+      std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, *cost);
+      dds[c] += *cost / kRuns;
+    }
+  }
+  for (ChildProcess* p : {&mocap, &gateway, &sim}) {
+    p->kill(SIGTERM);
+    EXPECT_EQ(p->wait(5s), 0);
+  }
+  for (int c = 0; c < 2; ++c) {
+    const double ratio = dds[c] / lockstep[c];
+    std::printf("%-8s mean cost over %d runs: DDS %.3f, lockstep %.3f, ratio %.2f\n",
+                kCases[c].name, kRuns, dds[c], lockstep[c], ratio);
+    EXPECT_GT(ratio, 0.8) << kCases[c].name;
+    EXPECT_LT(ratio, 1.2) << kCases[c].name;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
