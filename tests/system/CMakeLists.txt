@@ -52,3 +52,15 @@ add_test(NAME system.mocap_multicast_in_a_network_namespace
           $<TARGET_FILE:mocap> $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
 set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
   LABELS "system" TIMEOUT 60)
+
+# Multi-host: three lab hosts as network namespaces, started with deploy/lab (label multihost,
+# ~2 min, kept out of the default run: ctest --test-dir build -L multihost). Needs root.
+add_executable(multi_host_probe multi_host_probe.cpp)
+target_link_libraries(multi_host_probe PRIVATE roachlab_runtime roachlab_warnings)
+add_executable(multi_host_model multi_host_model.cpp)
+target_link_libraries(multi_host_model PRIVATE roachlab_data roachlab_twin roachlab_vision
+                                               CLI11::CLI11 roachlab_warnings)
+add_test(NAME system.multi_host_netns
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/multi_host_netns.sh" --build "${CMAKE_BINARY_DIR}"
+          --probe $<TARGET_FILE:multi_host_probe> --model-tool $<TARGET_FILE:multi_host_model>)
+set_tests_properties(system.multi_host_netns PROPERTIES LABELS "multihost" TIMEOUT 400)
