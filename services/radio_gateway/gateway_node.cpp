@@ -252,6 +252,11 @@ void GatewayNode::control(radio::RobotLink& link) {
           log::info("motors stopped by the planner");
           status_.set_state(roach::SERVICE_RUNNING, "motors stopped by the planner");
           last_exchange = link.last_write();
+        } else if (now - last_exchange >= config_.period) {
+          // Keep polling while stopped (motors stay off): a planner needs telemetry before it
+          // drives, so without it a restarted planner would wait for telemetry forever.
+          reply = link.set_velocity(0, 0);
+          last_exchange = link.last_write();
         }
         break;
       }
