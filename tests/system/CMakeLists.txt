@@ -57,3 +57,15 @@ set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
 roachlab_system_test(planner_parity_test SOURCE planner_parity_test.cpp LIBS roachlab_data
   LABEL long TIMEOUT 600
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH)
+
+# Multi-host: three lab hosts as network namespaces, started with deploy/lab (label multihost,
+# ~2 min, kept out of the default run: ctest --test-dir build -L multihost). Needs root.
+add_executable(multi_host_probe multi_host_probe.cpp)
+target_link_libraries(multi_host_probe PRIVATE roachlab_runtime roachlab_warnings)
+add_executable(multi_host_model multi_host_model.cpp)
+target_link_libraries(multi_host_model PRIVATE roachlab_data roachlab_twin roachlab_vision
+                                               CLI11::CLI11 roachlab_warnings)
+add_test(NAME system.multi_host_netns
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/multi_host_netns.sh" --build "${CMAKE_BINARY_DIR}"
+          --probe $<TARGET_FILE:multi_host_probe> --model-tool $<TARGET_FILE:multi_host_model>)
+set_tests_properties(system.multi_host_netns PROPERTIES LABELS "multihost" TIMEOUT 400)
