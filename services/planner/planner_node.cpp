@@ -217,6 +217,12 @@ void PlannerNode::step(std::int64_t step_index) {
     send({0.0, 0.0}, true, reason);
     publish_status(nullptr, false, reason, pose_age, tele_age, feat_age);
     ++status_.counter("stopped_steps");
+    // A stop for stale or invalid inputs after the path started (and before it ended) breaks
+    // the run: the robot stood still while the path's clock ran on.
+    if (!executed_.empty() && !cost_reported_ &&
+        (reason == "pose older than 200 ms" || reason == "mocap tracking invalid" ||
+         reason == "telemetry too old" || reason == "state not available"))
+      ++status_.counter("interrupted_steps");
   };
 
   if (config_.mode == "stop")

@@ -8,9 +8,11 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <thread>
@@ -31,7 +33,15 @@ using roachlab::test::ChildProcess;
 namespace fs = std::filesystem;
 namespace planning = roachlab::planning;
 constexpr int kDomain = 160;
-constexpr int kRuns = 4;
+// Runs per path (env ROACHLAB_PARITY_RUNS): single runs vary by +/- 40%, so the mean of 6 has a
+// standard error of about 15%.
+int runs() {
+  const char* v = std::getenv("ROACHLAB_PARITY_RUNS");
+  return v ? std::max(1, std::atoi(v)) : 6;
+}
+// A DDS run that the planner had to interrupt (stale pose or telemetry: the machine starved a
+// service) is not the controller's run: it is repeated, at most this many times, and reported.
+constexpr int kRetries = 2;
 constexpr double kLiveDelay = 0.02;  // [s]
 
 struct PathCase {
@@ -50,6 +60,7 @@ std::optional<std::uint64_t> find_counter(const roach::ServiceStatus& s, const s
 }
 
 TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
+  const int kRuns = runs();
   const fs::path dir = fs::temp_directory_path() / ("roachlab_parity_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string model_file = (dir / "carpet.model").string();
@@ -111,50 +122,68 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   std::this_thread::sleep_for(2s);
 
   double dds[2] = {0, 0};
+  int retried = 0, still_interrupted = 0;
   std::uint32_t request = 100;
   for (int c = 0; c < 2; ++c) {
     for (int k = 1; k <= kRuns; ++k) {
-      roach::SimControl reset;
-      reset.robot_id(1);
-      reset.request_id(++request);
-      reset.seed(static_cast<std::uint64_t>(k));
-      reset.random_start(false);
-      control->write(reset);
-      const auto deadline = std::chrono::steady_clock::now() + 5s;
-      bool applied = false;
-      while (!applied && std::chrono::steady_clock::now() < deadline) {
-        std::this_thread::sleep_for(50ms);
-        const auto g = truth.samples();
-        applied = !g.empty() && g.back().run() == request;
-      }
-      ASSERT_TRUE(applied) << "the sim did not apply reset " << request;
-      std::this_thread::sleep_for(300ms);  // at rest, as after the lockstep reset
-      ChildProcess planner(with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path",
-                                 kCases[c].name, "--max-steps", std::to_string(kCases[c].steps)}));
       std::optional<double> cost;
-      const auto run_deadline =
-          std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);
-      while (!cost && std::chrono::steady_clock::now() < run_deadline) {
-        std::this_thread::sleep_for(200ms);
-        for (const auto& s : status.samples()) {
-          if (s.pid() != static_cast<std::uint32_t>(planner.pid()) ||
-              std::string(s.service()).rfind("planner@", 0) != 0)
-            continue;
-          if (const auto v = find_counter(s, "executed_cost_per_point_x1000"))
-            cost = static_cast<double>(static_cast<std::int64_t>(*v)) / 1000.0;
+      std::uint64_t interrupted = 0;
+      for (int attempt = 0; attempt <= kRetries; ++attempt) {
+        roach::SimControl reset;
+        reset.robot_id(1);
+        reset.request_id(++request);
+        reset.seed(static_cast<std::uint64_t>(k));
+        reset.random_start(false);
+        control->write(reset);
+        const auto deadline = std::chrono::steady_clock::now() + 5s;
+        bool applied = false;
+        while (!applied && std::chrono::steady_clock::now() < deadline) {
+          std::this_thread::sleep_for(50ms);
+          const auto g = truth.samples();
+          applied = !g.empty() && g.back().run() == request;
         }
+        ASSERT_TRUE(applied) << "the sim did not apply reset " << request;
+        std::this_thread::sleep_for(300ms);  // at rest, as after the lockstep reset
+        ChildProcess planner(
+            with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path", kCases[c].name,
+                  "--max-steps", std::to_string(kCases[c].steps)}));
+        cost.reset();
+        const auto run_deadline =
+            std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);
+        while (!cost && std::chrono::steady_clock::now() < run_deadline) {
+          std::this_thread::sleep_for(200ms);
+          for (const auto& s : status.samples()) {
+            if (s.pid() != static_cast<std::uint32_t>(planner.pid()) ||
+                std::string(s.service()).rfind("planner@", 0) != 0)
+              continue;
+            if (const auto v = find_counter(s, "executed_cost_per_point_x1000")) {
+              cost = static_cast<double>(static_cast<std::int64_t>(*v)) / 1000.0;
+              interrupted = find_counter(s, "interrupted_steps").value_or(0);
+            }
+          }
+        }
+        planner.kill(SIGTERM);
+        EXPECT_EQ(planner.wait(5s), 0);
+        ASSERT_TRUE(cost.has_value()) << kCases[c].name << " run " << k << ": no executed cost";
+        if (interrupted == 0)
+          break;
+        ++retried;
+        std::printf("dds      %-8s seed %d: interrupted for %llu steps (cost %.3f), repeated\n",
+                    kCases[c].name, k, static_cast<unsigned long long>(interrupted), *cost);
       }
-      planner.kill(SIGTERM);
-      EXPECT_EQ(planner.wait(5s), 0);
-      ASSERT_TRUE(cost.has_value()) << kCases[c].name << " run " << k << ": no executed cost";
-      std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, *cost);
-      dds[c] += *cost / kRuns;
+      if (interrupted > 0)
+        ++still_interrupted;
+      const double value = cost.value_or(0.0);  // set: every attempt asserts it
+      std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, value);
+      dds[c] += value / kRuns;
     }
   }
   for (ChildProcess* p : {&mocap, &gateway, &sim}) {
     p->kill(SIGTERM);
     EXPECT_EQ(p->wait(5s), 0);
   }
+  std::printf("%d DDS runs repeated after an interruption, %d still interrupted\n", retried,
+              still_interrupted);
   for (int c = 0; c < 2; ++c) {
     const double ratio = dds[c] / lockstep[c];
     std::printf("%-8s mean cost over %d runs: DDS %.3f, lockstep %.3f, ratio %.2f\n",
