@@ -169,7 +169,8 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
           break;
         ++retried;
         std::printf("dds      %-8s seed %d: interrupted for %llu steps (cost %.3f), repeated\n",
-                    kCases[c].name, k, static_cast<unsigned long long>(interrupted), *cost);
+                    kCases[c].name, k, static_cast<unsigned long long>(interrupted),
+                    cost.value_or(0.0));
       }
       if (interrupted > 0)
         ++still_interrupted;
