@@ -126,7 +126,8 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   std::uint32_t request = 100;
   for (int c = 0; c < 2; ++c) {
     for (int k = 1; k <= kRuns; ++k) {
-      std::optional<double> cost;
+      double cost = 0.0;
+      bool have_cost = false;
       std::uint64_t interrupted = 0;
       for (int attempt = 0; attempt <= kRetries; ++attempt) {
         roach::SimControl reset;
@@ -147,10 +148,10 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         ChildProcess planner(
             with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path", kCases[c].name,
                   "--max-steps", std::to_string(kCases[c].steps)}));
-        cost.reset();
+        have_cost = false;
         const auto run_deadline =
             std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);
-        while (!cost && std::chrono::steady_clock::now() < run_deadline) {
+        while (!have_cost && std::chrono::steady_clock::now() < run_deadline) {
           std::this_thread::sleep_for(200ms);
           for (const auto& s : status.samples()) {
             if (s.pid() != static_cast<std::uint32_t>(planner.pid()) ||
@@ -158,25 +159,24 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
               continue;
             if (const auto v = find_counter(s, "executed_cost_per_point_x1000")) {
               cost = static_cast<double>(static_cast<std::int64_t>(*v)) / 1000.0;
+              have_cost = true;
               interrupted = find_counter(s, "interrupted_steps").value_or(0);
             }
           }
         }
         planner.kill(SIGTERM);
         EXPECT_EQ(planner.wait(5s), 0);
-        ASSERT_TRUE(cost.has_value()) << kCases[c].name << " run " << k << ": no executed cost";
+        ASSERT_TRUE(have_cost) << kCases[c].name << " run " << k << ": no executed cost";
         if (interrupted == 0)
           break;
         ++retried;
         std::printf("dds      %-8s seed %d: interrupted for %llu steps (cost %.3f), repeated\n",
-                    kCases[c].name, k, static_cast<unsigned long long>(interrupted),
-                    cost.value_or(0.0));
+                    kCases[c].name, k, static_cast<unsigned long long>(interrupted), cost);
       }
       if (interrupted > 0)
         ++still_interrupted;
-      const double value = cost.value_or(0.0);  // set: every attempt asserts it
-      std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, value);
-      dds[c] += value / kRuns;
+      std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, cost);
+      dds[c] += cost / kRuns;
     }
   }
   for (ChildProcess* p : {&mocap, &gateway, &sim}) {
