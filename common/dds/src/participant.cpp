@@ -1,5 +1,7 @@
 #include "roachlab/dds/participant.hpp"
 
+#include <unistd.h>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -116,8 +118,13 @@ class ParticipantCore {
     }
     name_ = cfg.service + "@" + cfg.host;
     pqos.name(name_);
+    auto& props = pqos.properties().properties();
+    props.emplace_back(kPropertyService, cfg.service, true);
+    props.emplace_back(kPropertyHost, cfg.host, true);
+    props.emplace_back(kPropertyPid, std::to_string(::getpid()), true);
     domain_id_ = cfg.domain_id;
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), pqos);
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), pqos,
+                                               cfg.listener, fdds::StatusMask::none());
     if (participant_ == nullptr) {
       throw DdsError("could not create DDS participant " + name_ + " on domain " +
                      std::to_string(cfg.domain_id) + " with profile " + profile);

@@ -30,7 +30,8 @@
 
 namespace eprosima::fastdds::dds {
 class Topic;
-}
+class DomainParticipantListener;
+}  // namespace eprosima::fastdds::dds
 
 namespace roachlab::dds {
 
@@ -48,7 +49,17 @@ struct ParticipantConfig {
   int domain_id = 0;                  // DDS domain, 0..232
   std::string qos_file;               // path of the QoS XML file (required)
   std::string transport = "default";  // participant profile "participant.<transport>"
+  // Optional listener for discovery callbacks (the monitor's graph), attached at creation so no
+  // announcement is missed; it must outlive the Participant and every endpoint of it. Entity
+  // statuses keep going to the endpoints' own listeners.
+  fdds::DomainParticipantListener* listener = nullptr;
 };
+
+// Properties every roachlab participant announces (propagated in discovery), so that a monitor
+// can tell which service, host and process a participant is.
+inline constexpr const char* kPropertyService = "roachlab.service";
+inline constexpr const char* kPropertyHost = "roachlab.host";
+inline constexpr const char* kPropertyPid = "roachlab.pid";
 
 // Metadata handed to reader callbacks with each sample.
 struct SampleMeta {
