@@ -14,3 +14,4 @@ add_subdirectory(vision)    # roachlab_vision: terrain features
 add_subdirectory(learning)  # roachlab_learning: dynamics models and training
 add_subdirectory(planning)  # roachlab_planning: paths, cost, MPC and baseline controllers
 add_subdirectory(data)      # roachlab_data: datasets, import, collection, evaluation
+add_subdirectory(monitor)   # roachlab_monitor: discovery graph, QoS checks, topic statistics, JSON

@@ -18,5 +18,7 @@ struct Verb {
 void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs);
 // `roachlab record` needs the service runtime (DDS config, stop requests).
 void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
+// `roachlab monitor participants|topics|rates|echo|health` (docs/monitor.md).
+void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 
 }  // namespace roachlab::cli

@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
   std::vector<roachlab::cli::Verb> verbs;
   roachlab::cli::add_learning_verbs(cli, verbs);
   roachlab::cli::add_record_verb(cli, app, verbs);
+  roachlab::cli::add_monitor_verbs(cli, app, verbs);
 
   app.set_default_log_level("warn");
   if (auto rc = app.parse(argc, argv))

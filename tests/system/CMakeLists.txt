@@ -52,3 +52,7 @@ add_test(NAME system.mocap_multicast_in_a_network_namespace
           $<TARGET_FILE:mocap> $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
 set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
   LABELS "system" TIMEOUT 60)
+roachlab_system_test(monitor_test SOURCE monitor_test.cpp LIBS roachlab_data
+  BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
+           roachlab=ROACHLAB_PATH)
+target_include_directories(monitor_test PRIVATE ${PROJECT_SOURCE_DIR}/common/data/src)

@@ -1,0 +1,34 @@
+// JSON encoders for every IDL type (one object per sample, field names as in idl/roach.idl).
+// Doubles print with 17 significant digits and floats with 9, so parsing the text gives back
+// the same value; a non-finite number prints as null (JSON has no NaN). Enums print as their
+// IDL names, sequences as arrays, keys as in the IDL. CameraImage prints its metadata and
+// "data_bytes" instead of the pixels unless `full` is set.
+#pragma once
+
+#include <string>
+
+#include "roach.h"
+
+namespace roachlab::monitor {
+
+struct JsonOptions {
+  bool full = false;  // CameraImage: include the pixel bytes as an array
+};
+
+std::string to_json(const roach::MotorCommand& v, const JsonOptions& o = {});
+std::string to_json(const roach::RobotTelemetry& v, const JsonOptions& o = {});
+std::string to_json(const roach::RigidBodyPose& v, const JsonOptions& o = {});
+std::string to_json(const roach::CameraImage& v, const JsonOptions& o = {});
+std::string to_json(const roach::TerrainFeatures& v, const JsonOptions& o = {});
+std::string to_json(const roach::PathSpec& v, const JsonOptions& o = {});
+std::string to_json(const roach::PlannerStatus& v, const JsonOptions& o = {});
+std::string to_json(const roach::ServiceStatus& v, const JsonOptions& o = {});
+std::string to_json(const roach::SimGroundTruth& v, const JsonOptions& o = {});
+std::string to_json(const roach::SimControl& v, const JsonOptions& o = {});
+
+// Building blocks, also used by the monitor's own JSON reports.
+std::string json_string(const std::string& s);  // quoted and escaped
+std::string json_number(double v);              // %.17g, null if not finite
+std::string json_number(float v);               // %.9g, null if not finite
+
+}  // namespace roachlab::monitor
