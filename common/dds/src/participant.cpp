@@ -1,5 +1,6 @@
 #include "roachlab/dds/participant.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -122,6 +123,15 @@ class ParticipantCore {
     props.emplace_back(kPropertyService, cfg.service, true);
     props.emplace_back(kPropertyHost, cfg.host, true);
     props.emplace_back(kPropertyPid, std::to_string(::getpid()), true);
+    if (cfg.super_client) {
+      auto& discovery = pqos.wire_protocol().builtin.discovery_config;
+      eprosima::fastdds::rtps::RemoteServerList_t servers;
+      if (discovery.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE &&
+          eprosima::fastdds::rtps::load_environment_server_info(servers) && !servers.empty()) {
+        discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol::SUPER_CLIENT;
+        discovery.m_DiscoveryServers = servers;
+      }
+    }
     domain_id_ = cfg.domain_id;
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), pqos,
                                                cfg.listener, fdds::StatusMask::none());

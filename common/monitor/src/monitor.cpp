@@ -217,6 +217,7 @@ Monitor::Monitor(MonitorConfig config) : impl_(std::make_unique<Impl>()) {
   dds::ParticipantConfig pc = impl_->config.participant;
   pc.service = kMonitorService;
   pc.listener = &impl_->listener;
+  pc.super_client = true;  // through a discovery server, see every participant
   impl_->participant = std::make_unique<dds::Participant>(pc);
   Impl* impl = impl_.get();
   impl_->participant->set_event_callback([impl](const dds::Event& e) { impl->on_event(e); });

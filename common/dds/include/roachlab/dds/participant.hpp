@@ -53,6 +53,10 @@ struct ParticipantConfig {
   // announcement is missed; it must outlive the Participant and every endpoint of it. Entity
   // statuses keep going to the endpoints' own listeners.
   fdds::DomainParticipantListener* listener = nullptr;
+  // Tools that must see every participant (the monitor): when Fast DDS's discovery-server list
+  // ROS_DISCOVERY_SERVER is set, join those servers as a SUPER_CLIENT (which receives all
+  // discovery data) instead of the CLIENT Fast DDS makes of every other participant.
+  bool super_client = false;
 };
 
 // Properties every roachlab participant announces (propagated in discovery), so that a monitor
