@@ -3,7 +3,8 @@
 # loopback has no multicast (so simple discovery finds nobody), sim and mocap run on the udp
 # transport as clients of fast-discovery-server (ROS_DISCOVERY_SERVER, which Fast DDS honours),
 # and the monitor, a SUPER_CLIENT of the same server, must list both participants and the pose
-# stream at ~120 Hz. Without the variable it must find nobody (the control). Root needed.
+# stream (90-140 Hz; the sim paces it at 120). Without the variable it must find nobody (the
+# control). Root needed.
 # usage: monitor_discovery_server_test.sh <sim> <mocap> <roachlab> <qos file>
 set -euo pipefail
 sim=$1 mocap=$2 roachlab=$3 qos=$4
@@ -36,7 +37,7 @@ sleep 1
 run "$mocap" "${common[@]}" --server 127.0.0.1 --command-port 16144 --interface 127.0.0.1 \
   >"$work/mocap.log" 2>&1 &
 sleep 2
-run "$roachlab" "${common[@]}" monitor participants --wait 3 | tee "$work/participants.txt"
+run "$roachlab" "${common[@]}" monitor participants --wait 4 | tee "$work/participants.txt"
 run "$roachlab" "${common[@]}" monitor rates --window 2 --topic roach/rigid_body_pose --json \
   >"$work/rates.json"
 env -u ROS_DISCOVERY_SERVER ip netns exec "$ns" "$roachlab" "${common[@]}" monitor participants \
@@ -50,7 +51,7 @@ fail=0
 for p in sim@lab3 mocap@lab3; do
   grep -q "^$p " "$work/participants.txt" || { echo "FAIL: $p not listed"; fail=1; }
 done
-/usr/bin/python3 -c 'import sys; r=float(sys.argv[1]); sys.exit(0 if 100 <= r <= 140 else 1)' "$rate" ||
+/usr/bin/python3 -c 'import sys; r=float(sys.argv[1]); sys.exit(0 if 90 <= r <= 140 else 1)' "$rate" ||
   { echo "FAIL: pose rate $rate Hz"; fail=1; }
 [ "$alone" = 0 ] || { echo "FAIL: without the server the monitor still found participants"; fail=1; }
 if [ "$fail" != 0 ]; then

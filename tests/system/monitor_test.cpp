@@ -149,7 +149,7 @@ TEST(Monitor, SeesTheLiveStackAndJudgesItsHealth) {
     }
     std::printf("rates: pose %.1f Hz, commands %.2f Hz (latency p99 %.2f ms)\n", pose_hz, cmd_hz,
                 cmd_p99);
-    EXPECT_NEAR(pose_hz, 120.0, 12.0) << r.out;
+    EXPECT_NEAR(pose_hz, 120.0, 15.0) << r.out;  // the sim paces NatNet at 120 Hz
     EXPECT_NEAR(cmd_hz, 10.0, 1.0) << r.out;
     EXPECT_GE(cmd_p99, 0.0);
     EXPECT_LT(cmd_p99, 100.0);

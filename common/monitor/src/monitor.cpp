@@ -152,11 +152,10 @@ struct Monitor::Impl {
   template <class T>
   void subscribe(const dds::Topic<T>& topic) {
     const std::string name(topic.name);
-    if (config.subscribe && !config.topics.empty() &&
-        std::find(config.topics.begin(), config.topics.end(), name) == config.topics.end()) {
-      return;
-    }
-    if (!config.subscribe)
+    const bool selected =
+        config.topics.empty() ||
+        std::find(config.topics.begin(), config.topics.end(), name) != config.topics.end();
+    if (!config.subscribe || !selected)
       return;
     const auto qos = participant->reader_qos(topic.role);
     {
