@@ -30,7 +30,8 @@
 
 namespace eprosima::fastdds::dds {
 class Topic;
-}
+class DomainParticipantListener;
+}  // namespace eprosima::fastdds::dds
 
 namespace roachlab::dds {
 
@@ -48,7 +49,21 @@ struct ParticipantConfig {
   int domain_id = 0;                  // DDS domain, 0..232
   std::string qos_file;               // path of the QoS XML file (required)
   std::string transport = "default";  // participant profile "participant.<transport>"
+  // Optional listener for discovery callbacks (the monitor's graph), attached at creation so no
+  // announcement is missed; it must outlive the Participant and every endpoint of it. Entity
+  // statuses keep going to the endpoints' own listeners.
+  fdds::DomainParticipantListener* listener = nullptr;
+  // Tools that must see every participant (the monitor): when Fast DDS's discovery-server list
+  // ROS_DISCOVERY_SERVER is set, join those servers as a SUPER_CLIENT (which receives all
+  // discovery data) instead of the CLIENT Fast DDS makes of every other participant.
+  bool super_client = false;
 };
+
+// Properties every roachlab participant announces (propagated in discovery), so that a monitor
+// can tell which service, host and process a participant is.
+inline constexpr const char* kPropertyService = "roachlab.service";
+inline constexpr const char* kPropertyHost = "roachlab.host";
+inline constexpr const char* kPropertyPid = "roachlab.pid";
 
 // Metadata handed to reader callbacks with each sample.
 struct SampleMeta {
