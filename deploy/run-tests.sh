@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Sets up (deploy/setup.sh: Debian packages + build) and runs the test suite with ctest.
-# Long suites (label "long": soak, long fuzz runs, full experiments) are left out; run them with
-#   ctest --test-dir build -L long
+# Long suites are left out: label "long" (60 s soak, lockstep-vs-DDS parity) and "multihost"
+# (three hosts as network namespaces, ~2 min); run them with
+#   ctest --test-dir build -L long        ctest --test-dir build -L multihost
+# The full evaluation suite is deploy/run-experiments.sh (its smoke run, label "experiments", is in).
 # usage: deploy/run-tests.sh [setup.sh options...]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -19,4 +21,4 @@ export ROACHLAB_TRANSPORT=loopback
 
 # Pure library tests in parallel; everything timing-sensitive (DDS deadlines, processes) serially.
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L unit -LE long
-ctest --test-dir "$build_dir" --output-on-failure -LE "unit|long"
+ctest --test-dir "$build_dir" --output-on-failure -LE "unit|long|multihost"
