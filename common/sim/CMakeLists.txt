@@ -3,6 +3,7 @@ find_package(mujoco REQUIRED)
 
 add_library(roachlab_sim STATIC
   src/firmware.cpp
+  src/hfield_contact.cpp
   src/mjcf.cpp
   src/simulator.cpp
   src/terrain.cpp)

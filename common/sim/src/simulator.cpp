@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "hfield_contact.hpp"
 #include "model_names.hpp"
 
 namespace roachlab::sim {
@@ -134,6 +135,8 @@ struct Simulator::Impl {
     }
     pid[0].set_gains(cfg.firmware.left);
     pid[1].set_gains(cfg.firmware.right);
+    // Sphere- and box-height-field contacts (gravel): cheaper than MuJoCo's prism/MPR path.
+    detail::install_hfield_collision();
     xml = build_mjcf(cfg);
     load();
   }

@@ -51,8 +51,8 @@ TerrainParams default_terrain_params(Terrain t) {
       p.solimp_dwidth = 0.99;
       p.solimp_width = 0.001;
       break;
-    case Terrain::kGravel:  // bumpy height field, loose-ish
-      p.friction = 0.8;
+    case Terrain::kGravel:  // bumpy height field of loose stones (they shift: moderate friction)
+      p.friction = 0.5;
       p.solref_timeconst = 0.004;
       p.solref_dampratio = 1.0;
       p.solimp_d0 = 0.9;
@@ -61,9 +61,9 @@ TerrainParams default_terrain_params(Terrain t) {
       p.roughness = 0.011;
       p.roughness_grid = 0.016;
       break;
-    case Terrain::kTurf:  // soft, damped, the feet sink in
-      p.friction = 0.45;
-      p.solref_timeconst = 0.04;
+    case Terrain::kTurf:  // soft, damped, the feet sink in (about 2 mm at rest)
+      p.friction = 0.35;
+      p.solref_timeconst = 0.08;
       p.solref_dampratio = 0.8;
       p.solimp_d0 = 0.6;
       p.solimp_dwidth = 0.9;
