@@ -260,6 +260,23 @@ int sphere_hfield_collide(const mjModel* m, const mjData* d, mjContact* con, int
       consider(v00, v11, v10);
     }
   }
+  // Beside the field and below its edge: the solid's vertical side wall (horizontal normal).
+  const double wx = std::clamp(p.x, -sx, sx);
+  const double wy = std::clamp(p.y, -sy, sy);
+  if (wx != p.x || wy != p.y) {
+    double h = 0.0;
+    V3 n{0.0, 0.0, 1.0};
+    const double s = std::hypot(p.x - wx, p.y - wy);
+    if (f.surface(wx, wy, &h, &n) && p.z < h && s < reach) {
+      const Candidate k{s, V3{wx, wy, p.z}, V3{(p.x - wx) / s, (p.y - wy) / s, 0.0}, true};
+      int at = ncand < kMaxCand ? ncand++ : kMaxCand - 1;
+      while (at > 0 && cand[at - 1].s > s) {
+        cand[at] = cand[at - 1];
+        --at;
+      }
+      cand[at] = k;
+    }
+  }
   if (ncand == 0) {
     return 0;
   }

@@ -639,6 +639,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "unknown setting %s\n", argv[i]);
         return 2;
       }
+    } else if (a == "--help" || a == "-h") {
+      std::printf(
+          "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all] [--sweep]"
+          " [--set key=value ...]\n"
+          "Runs the paper's random policy in roachlab_sim and prints the simulated figures beside\n"
+          "the real ones of STATS.md (ratio sim/real); --sweep prints steady-state speed per held\n"
+          "setpoint. --set overrides a model parameter (e.g. gravel_mu=0.5, turf_tc=0.08).\n");
+      return 0;
     } else {
       std::fprintf(stderr,
                    "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all]"

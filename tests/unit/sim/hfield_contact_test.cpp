@@ -251,6 +251,30 @@ TEST(HFieldContact, SphereInACreaseTouchesBothFaces) {
   EXPECT_EQ(rd::sphere_hfield_collide(s.m, s.d, con, s.field, s.ball, 0.0), 1);
 }
 
+TEST(HFieldContact, SphereBesideTheFieldHitsItsSideWall) {
+  Scene s;
+  mj_kinematics(s.m, s.d);
+  std::fill(s.heights(), s.heights() + s.n(), 0.6F);  // edge 6 mm high
+  // Beyond the +x edge by 2 mm, 2 mm below the edge's top: the wall, not the top edge.
+  const double p[3] = {0.2 + 0.002, 0.05, 0.004};
+  s.place(0, p);
+  mjContact con[mjMAXCONPAIR];
+  ASSERT_EQ(rd::sphere_hfield_collide(s.m, s.d, con, s.field, s.ball, 0.0), 1);
+  EXPECT_NEAR(con[0].dist, 0.002 - 0.003, 1e-9);
+  double nl[3];
+  s.to_local(con[0].frame, nl);
+  EXPECT_NEAR(nl[0], 1.0, 1e-9);
+  EXPECT_NEAR(nl[2], 0.0, 1e-9);
+  // Above the edge: the top edge, normal up and out.
+  const double q[3] = {0.2 + 0.001, 0.05, 0.006 + 0.002};
+  s.place(0, q);
+  ASSERT_EQ(rd::sphere_hfield_collide(s.m, s.d, con, s.field, s.ball, 0.0), 1);
+  s.to_local(con[0].frame, nl);
+  EXPECT_GT(nl[0], 0.0);
+  EXPECT_GT(nl[2], 0.0);
+  EXPECT_NEAR(con[0].dist, std::sqrt(0.001 * 0.001 + 0.002 * 0.002) - 0.003, 1e-7);
+}
+
 TEST(HFieldContact, BoxRestsOnStonePeaksWithItsFaceNormal) {
   Scene s;
   mj_kinematics(s.m, s.d);

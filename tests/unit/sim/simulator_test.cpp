@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -116,6 +117,49 @@ TEST(Simulator, StyrofoamAndCarpetRespondDifferently) {
   EXPECT_GT(std::max(dv, dw), 0.15)
       << "carpet v " << vc << " w " << wc << ", styrofoam v " << vs << " w " << ws;
   EXPECT_GT(carpet.active_terrains()[0].friction, 2.0 * styro.active_terrains()[1].friction);
+}
+
+// Gravel's character: the stones rock the body even at a slow walk, where carpet hardly rolls or
+// pitches (sweep at 2-4 Hz held: gravel roll/pitch sd 0.02-0.03 / 0.01-0.02 rad, carpet below
+// 0.005 / 0.003, turf pitch below 0.003). Measured here: gravel 0.028 / 0.025, carpet 0.0025 /
+// 0.0006, turf pitch 0.002 (portable build). Bound: gravel's mean sd over 3 seeds at least 3x.
+TEST(Simulator, GravelRocksTheBodyAtASlowWalk) {
+  auto rocking = [](rs::Terrain t) {
+    rs::Simulator sim(config(t));
+    double roll = 0.0;
+    double pitch = 0.0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      sim.reset(seed);
+      sim.set_velocity_setpoint(197, 197);  // 3 Hz
+      sim.advance(0.5);
+      std::vector<double> r, p;
+      for (int i = 0; i < 1500; ++i) {
+        sim.advance_ticks(1);
+        r.push_back(sim.ground_truth().roll);
+        p.push_back(sim.ground_truth().pitch);
+      }
+      auto sd = [](const std::vector<double>& v) {
+        double m = 0.0, q = 0.0;
+        for (double x : v)
+          m += x / static_cast<double>(v.size());
+        for (double x : v)
+          q += (x - m) * (x - m) / static_cast<double>(v.size());
+        return std::sqrt(q);
+      };
+      roll += sd(r) / 3.0;
+      pitch += sd(p) / 3.0;
+    }
+    return std::array<double, 2>{roll, pitch};
+  };
+  const auto gravel = rocking(rs::Terrain::kGravel);
+  const auto carpet = rocking(rs::Terrain::kCarpet);
+  const auto turf = rocking(rs::Terrain::kTurf);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(gravel[k], 3.0 * carpet[k])
+        << (k ? "pitch" : "roll") << " gravel " << gravel[k] << " carpet " << carpet[k];
+  }
+  // Turf rolls on its soft contact but hardly pitches.
+  EXPECT_GT(gravel[1], 3.0 * turf[1]) << "pitch gravel " << gravel[1] << " turf " << turf[1];
 }
 
 TEST(Simulator, PidTracksTheSetpoint) {
