@@ -32,7 +32,8 @@ if(ROACHLAB_SANITIZE)
 endif()
 
 # RelWithDebInfo defaults to -O2; the MPC rollouts and training are dense float math, so allow
-# the compiler to use the host's vector units when asked (off by default for portable binaries).
+# the compiler to use the host's vector units (on by default: every lab machine builds its own
+# checkout with deploy/setup.sh; set OFF for binaries that must run on other CPUs).
 option(ROACHLAB_NATIVE "Compile with -march=native (this machine's vector units; binaries are not portable)" ON)
 if(ROACHLAB_NATIVE)
   add_compile_options(-march=native)
