@@ -6,7 +6,8 @@
 #      and with the differential-drive baseline, prints the paper's cost and writes plots of
 #      desired vs executed path to out/,
 #   3. runs the live stack as separate processes over DDS — sim, radio_gateway, mocap and the
-#      planner with the learned model — for 12 s, then shows every service's health.
+#      planner with the learned model — 80 steps of the straight path (its cost and a plot of
+#      desired vs executed path, out/live_straight.png), then every service's health.
 # usage: deploy/run-demo.sh [setup.sh options...]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -44,9 +45,12 @@ echo "== 3. the live stack over DDS: sim, radio_gateway, mocap, planner (MPC, st
 trap '"$here/sim-lab.sh" stop' EXIT
 sleep 2
 "$bin/planner/planner" --mode mpc --model "$out/carpet_plain.model" --path straight \
-  --path-scale 0.5 --log-level warn &
+  --path-scale 0.5 --max-steps 80 --plot "$out/live_straight.png" >"$out/planner.log" 2>&1 &
 planner=$!
 sleep 12
 "$roachlab" status --counters || true
 kill -TERM "$planner"
 wait "$planner" || true
+grep -E "the paper's cost|plot:" "$out/planner.log" | sed 's/^.*info: /planner: /' || {
+  echo "the planner did not finish its 80 steps (log: $out/planner.log)"
+}

@@ -15,4 +15,4 @@ add_library(roachlab::data ALIAS roachlab_data)
 target_include_directories(roachlab_data PUBLIC include PRIVATE src)
 target_link_libraries(roachlab_data
   PUBLIC roachlab_state roachlab_learning roachlab_sim roachlab_vision roachlab_planning
-  PRIVATE roachlab_warnings Threads::Threads)
+  PRIVATE roachlab_core roachlab_warnings Threads::Threads)

@@ -1,2 +1,3 @@
 add_executable(planner main.cpp planner_node.cpp)
-target_link_libraries(planner PRIVATE roachlab_planning roachlab_runtime roachlab_warnings)
+target_link_libraries(planner PRIVATE roachlab_planning roachlab_experiments roachlab_runtime
+                                      roachlab_warnings)

@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--max-rate", cfg.mpc.left.max, "Highest leg-rate setpoint [rev/s]")
       ->capture_default_str();
+  cli.add_option("--plot", cfg.plot_file,
+                 "Write desired vs executed path as a PNG when the path ends (finish or "
+                 "--max-steps)");
   cli.add_option("--max-steps", cfg.max_steps, "Stop after this many steps (0: no limit)")
       ->capture_default_str();
   if (auto rc = app.parse(argc, argv))

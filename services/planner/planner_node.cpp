@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
+#include "roachlab/experiments/plot.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/paths.hpp"
@@ -137,6 +139,18 @@ void PlannerNode::report_executed_cost(const char* why) {
   const auto milli = static_cast<std::int64_t>(std::llround(cost.mean() * 1000.0));
   status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(milli));
   status_.set("executed_steps", executed_.size());
+  if (!config_.plot_file.empty()) {
+    try {
+      char title[96];
+      std::snprintf(title, sizeof title, "planner %s, %s path: cost %.3f per point (%zu steps)",
+                    config_.mode.c_str(), config_.path.c_str(), cost.mean(), executed_.size());
+      experiments::plot_paths(task_->path, {{executed_, ""}}, config_.plot_file, title);
+      log::info("plot: ", config_.plot_file);
+    } catch (const std::exception& e) {
+      // A plot that cannot be written must not stop the control loop.
+      log::warn("cannot write the plot: ", e.what());
+    }
+  }
 }
 
 void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason,

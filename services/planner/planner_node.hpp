@@ -40,7 +40,8 @@ struct PlannerConfig {
   planning::MpcSettings mpc{};
   planning::DifferentialDriveSettings diff{};
   planning::ExploreSettings explore{};
-  int max_steps = 0;  // stop after this many steps (0: until the path is finished)
+  int max_steps = 0;      // stop after this many steps (0: until the path is finished)
+  std::string plot_file;  // PNG of desired vs executed path, written when the path ends
 };
 
 class PlannerNode {

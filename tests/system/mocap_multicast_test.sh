@@ -5,20 +5,9 @@
 # usage: mocap_multicast_test.sh <sim> <mocap> <roachlab> <qos file>
 set -euo pipefail
 sim=$1 mocap=$2 roachlab=$3 qos=$4
-ns=roachlab_mc_$$
-work=$(mktemp -d)
-cleanup() {
-  ip netns pids "$ns" 2>/dev/null | xargs -r kill 2>/dev/null || true
-  sleep 0.5
-  ip netns del "$ns" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-if ! ip netns add "$ns"; then
-  echo "FAIL: cannot create a network namespace (needs root and iproute2)"
-  exit 1
-fi
-ip -n "$ns" link set lo up
+# shellcheck source=netns_lib.sh
+. "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
+private_netns roachlab_mc
 ip -n "$ns" link set lo multicast on
 ip -n "$ns" route add 224.0.0.0/4 dev lo
 common=(--transport loopback --domain 61 --qos-file "$qos" --log-level warn)

@@ -12,21 +12,10 @@ if ! command -v fast-discovery-server >/dev/null; then
   echo "FAIL: fast-discovery-server not found (Debian package fastdds-tools)"
   exit 1
 fi
-ns=roachlab_ds_$$
-work=$(mktemp -d)
-cleanup() {
-  ip netns pids "$ns" 2>/dev/null | xargs -r kill 2>/dev/null || true
-  sleep 0.5
-  ip netns del "$ns" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-if ! ip netns add "$ns"; then
-  echo "FAIL: cannot create a network namespace (needs root and iproute2)"
-  exit 1
-fi
-ip -n "$ns" link set lo up
-run() { ip netns exec "$ns" "$@"; }
+# shellcheck source=netns_lib.sh
+. "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
+private_netns roachlab_ds
+run() { in_ns "$@"; }
 export ROS_DISCOVERY_SERVER=127.0.0.1:11811
 common=(--transport udp --domain 144 --qos-file "$qos" --log-level warn --host-name lab3)
 run fast-discovery-server -i 0 -l 127.0.0.1 -p 11811 >"$work/server.log" 2>&1 &

@@ -11,21 +11,10 @@ if ! command -v tshark >/dev/null; then
   echo "SKIP: tshark is not installed (Debian package tshark)"
   exit 77
 fi
-ns=roachlab_tshark_$$
-work=$(mktemp -d)
-cleanup() {
-  ip netns pids "$ns" 2>/dev/null | xargs -r kill 2>/dev/null || true
-  sleep 0.5
-  ip netns del "$ns" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-if ! ip netns add "$ns"; then
-  echo "FAIL: cannot create a network namespace (needs root and iproute2)"
-  exit 1
-fi
-ip -n "$ns" link set lo up
-run() { ip netns exec "$ns" "$@"; }
+# shellcheck source=netns_lib.sh
+. "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
+private_netns roachlab_tshark
+run() { in_ns "$@"; }
 common=(--transport loopback --domain 142 --qos-file "$qos" --log-level warn --host-name lab1)
 # Capture first, so the discovery announcements (which carry topic and type names) are in it.
 run tshark -q -i lo -f udp -a duration:9 -w "$work/rtps.pcapng" >"$work/tshark.log" 2>&1 &

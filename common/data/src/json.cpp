@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "roachlab/core/json_text.hpp"
+
 namespace roachlab::data::json {
 namespace {
 
@@ -27,39 +29,6 @@ const char* type_name(Value::Type t) {
 
 [[noreturn]] void wrong_type(const std::string& what, const char* expected, Value::Type got) {
   throw std::runtime_error(what + " must be " + expected + ", found " + type_name(got));
-}
-
-void append_escaped(std::string& out, const std::string& s) {
-  out += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += '"';
 }
 
 class Parser {
@@ -407,7 +376,7 @@ void Value::dump_to(std::string& out, int indent) const {
       break;
     }
     case Type::kString:
-      append_escaped(out, s_);
+      append_json_string(out, s_);
       break;
     case Type::kArray: {
       // Arrays of scalars stay on one line (state names, counts).
@@ -432,7 +401,7 @@ void Value::dump_to(std::string& out, int indent) const {
       for (std::size_t i = 0; i < members_.size(); ++i) {
         out += i ? ",\n" : "\n";
         out += pad_in;
-        append_escaped(out, members_[i].first);
+        append_json_string(out, members_[i].first);
         out += ": ";
         members_[i].second.dump_to(out, indent + 1);
       }

@@ -81,45 +81,37 @@ class GraphListener : public fdds::DomainParticipantListener {
 
   void on_publisher_discovery(fdds::DomainParticipant* self,
                               rtps::WriterDiscoveryInfo&& info) override {
-    if (is_self(self, info.info.guid().guidPrefix))
-      return;
-    const std::string guid = text(info.info.guid());
-    if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
-      graph_.remove_endpoint(guid);
-      return;
-    }
-    EndpointInfo e;
-    e.is_writer = true;
-    e.guid = guid;
-    e.guid_prefix = text(info.info.guid().guidPrefix);
-    e.topic = info.info.topicName().to_string();
-    e.type = info.info.typeName().to_string();
-    e.qos = summarize(info.info.m_qos);
-    e.discovered_ns = wall_now_ns();
-    graph_.add_endpoint(e);
+    on_endpoint(self, info.info, true, info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
   }
 
   void on_subscriber_discovery(fdds::DomainParticipant* self,
                                rtps::ReaderDiscoveryInfo&& info) override {
-    if (is_self(self, info.info.guid().guidPrefix))
+    on_endpoint(self, info.info, false, info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
+  }
+
+ private:
+  // A discovered (or removed) writer or reader: WriterProxyData / ReaderProxyData share these.
+  template <class ProxyData>
+  void on_endpoint(fdds::DomainParticipant* self, const ProxyData& data, bool is_writer,
+                   bool removed) {
+    if (is_self(self, data.guid().guidPrefix))
       return;
-    const std::string guid = text(info.info.guid());
-    if (info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER) {
+    const std::string guid = text(data.guid());
+    if (removed) {
       graph_.remove_endpoint(guid);
       return;
     }
     EndpointInfo e;
-    e.is_writer = false;
+    e.is_writer = is_writer;
     e.guid = guid;
-    e.guid_prefix = text(info.info.guid().guidPrefix);
-    e.topic = info.info.topicName().to_string();
-    e.type = info.info.typeName().to_string();
-    e.qos = summarize(info.info.m_qos);
+    e.guid_prefix = text(data.guid().guidPrefix);
+    e.topic = data.topicName().to_string();
+    e.type = data.typeName().to_string();
+    e.qos = summarize(data.m_qos);
     e.discovered_ns = wall_now_ns();
     graph_.add_endpoint(e);
   }
 
- private:
   // Fast DDS reports the monitor's own endpoints too; the graph holds only the others.
   static bool is_self(fdds::DomainParticipant* self, const rtps::GuidPrefix_t& prefix) {
     return self != nullptr && self->guid().guidPrefix == prefix;

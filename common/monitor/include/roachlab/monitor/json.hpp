@@ -8,6 +8,7 @@
 #include <string>
 
 #include "roach.h"
+#include "roachlab/core/json_text.hpp"
 
 namespace roachlab::monitor {
 
@@ -27,8 +28,8 @@ std::string to_json(const roach::SimGroundTruth& v, const JsonOptions& o = {});
 std::string to_json(const roach::SimControl& v, const JsonOptions& o = {});
 
 // Building blocks, also used by the monitor's own JSON reports.
-std::string json_string(const std::string& s);  // quoted and escaped
-std::string json_number(double v);              // %.17g, null if not finite
-std::string json_number(float v);               // %.9g, null if not finite
+using roachlab::json_string;        // quoted and escaped (roachlab_core)
+std::string json_number(double v);  // %.17g, null if not finite
+std::string json_number(float v);   // %.9g, null if not finite
 
 }  // namespace roachlab::monitor
