@@ -166,7 +166,7 @@ eq() { [ -n "$1" ] && [ "$1" = "$2" ]; }
 fle() { awk -v a="$1" -v b="$2" 'BEGIN {exit !(a != "" && a <= b)}'; }
 fgt() { awk -v a="$1" -v b="$2" 'BEGIN {exit !(a != "" && a > b)}'; }
 
-max_miss=${ROACHLAB_MH_MAX_MISSES:-10}
+max_miss=${ROACHLAB_MH_MAX_MISSES:-0}
 t_start=$(date +%s)
 echo "== model: texture features fitted on the simulated camera, image-conditioned dynamics model"
 mkdir -p "$work/model"
@@ -203,9 +203,9 @@ for mode in $modes; do
     "${cost:-?} per point; command deadline misses:" \
     "gateway ${gw_miss:-?}, planner ${pl_miss:-?}; vision_features on B: ${feats:-?} frames"
   check "path followed to its end ($steps steps)" ge "$steps" 20
-  # Every deadline met is the goal (0 on an idle machine); on a 2-core machine shared with
-  # builds (load 6+) a few 120 ms command deadlines slip even at nice -10, so up to
-  # ROACHLAB_MH_MAX_MISSES (default 10) are tolerated and always printed above.
+  # Every deadline met (the criterion; met on an idle machine in both modes). On a 2-core
+  # machine shared with builds (load 6+) a few 120 ms command deadlines slip even at nice -10:
+  # ROACHLAB_MH_MAX_MISSES=10 tolerates that; the counts are always printed above.
   check "command deadline misses at the gateway <= ${max_miss}" le "$gw_miss" "$max_miss"
   check "command deadline misses at the planner <= ${max_miss}" le "$pl_miss" "$max_miss"
   check "features from host B reached the planner" ge "$feats" 10
