@@ -39,6 +39,11 @@ int runs() {
   const char* v = std::getenv("ROACHLAB_PARITY_RUNS");
   return v ? std::max(1, std::atoi(v)) : 6;
 }
+// First simulator seed (env ROACHLAB_PARITY_FIRST_SEED, default 1); seeds first .. first+runs-1.
+int first_seed() {
+  const char* v = std::getenv("ROACHLAB_PARITY_FIRST_SEED");
+  return v ? std::max(1, std::atoi(v)) : 1;
+}
 // A DDS run that the planner had to interrupt (stale pose or telemetry: the machine starved a
 // service) is not the controller's run: it is repeated, at most this many times, and reported.
 constexpr int kRetries = 2;
@@ -61,6 +66,7 @@ std::optional<std::uint64_t> find_counter(const roach::ServiceStatus& s, const s
 
 TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   const int kRuns = runs();
+  const int kFirst = first_seed();
   const fs::path dir = fs::temp_directory_path() / ("roachlab_parity_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string model_file = (dir / "carpet.model").string();
@@ -83,7 +89,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   // ---- lockstep: the planner's default MPC (N 500, H 4, seed 1), start (0, 0, 0), seeds 1..K
   double lockstep[2] = {0, 0};
   for (int c = 0; c < 2; ++c) {
-    for (int k = 1; k <= kRuns; ++k) {
+    for (int k = kFirst; k < kFirst + kRuns; ++k) {
       roachlab::sim::SimConfig sc;
       sc.arena = cs.sim.arena;
       roachlab::sim::Simulator sim(sc);
@@ -125,7 +131,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   int retried = 0, still_interrupted = 0;
   std::uint32_t request = 100;
   for (int c = 0; c < 2; ++c) {
-    for (int k = 1; k <= kRuns; ++k) {
+    for (int k = kFirst; k < kFirst + kRuns; ++k) {
       double cost = 0.0;
       bool have_cost = false;
       std::uint64_t interrupted = 0;
