@@ -8,16 +8,21 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
-# shellcheck disable=SC2086
-"$here/setup.sh" ${ROACHLAB_SETUP_FLAGS:-}
 out="$root/docs/results"
 args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift ;;
-    -h|--help) exec "$root/build/services/roachlab/roachlab" experiments --help ;;
+    -h|--help)
+      sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+      if [ -x "$root/build/services/roachlab/roachlab" ]; then
+        "$root/build/services/roachlab/roachlab" experiments --help
+      fi
+      exit 0 ;;
     *) args+=("$1") ;;
   esac
   shift
 done
+# shellcheck disable=SC2086
+"$here/setup.sh" ${ROACHLAB_SETUP_FLAGS:-}
 exec "$root/build/services/roachlab/roachlab" experiments --out "$out" "${args[@]}"
