@@ -695,18 +695,38 @@ void write_dataset(const fs::path& dir, const Dataset& ds) {
   write_atomic(dir, kMetaFileName, meta_text(info, ds.size(), distinct_rollouts(ds)), true);
 }
 
+namespace {
+// steps.npy's header and sizes; throws kTruncated (with `consequence` appended) when the file is
+// shorter than the rows its header announces.
+struct StepsLayout {
+  NpyHeader h;
+  std::uint64_t size = 0;      // bytes on disk
+  std::size_t rs = 0;          // bytes per row
+  std::uint64_t expected = 0;  // header + announced rows
+};
+StepsLayout steps_layout(const fs::path& file, const DatasetInfo& info,
+                         const std::string& consequence) {
+  StepsLayout l;
+  l.h = read_steps_header(file, info, &l.size);
+  l.rs = row_size(info.feature_dim);
+  l.expected = l.h.total + l.h.rows * l.rs;
+  if (l.size < l.expected)
+    throw DatasetError(Reason::kTruncated, file,
+                       "truncated: the header announces " + std::to_string(l.h.rows) + " rows (" +
+                           std::to_string(l.expected) + " bytes) but the file has " +
+                           std::to_string(l.size) + " bytes" + consequence);
+  return l;
+}
+}  // namespace
+
 Dataset load_dataset(const fs::path& dir) {
   Meta meta = read_meta(dir);
   const fs::path file = dir / kStepsFileName;
-  std::uint64_t size = 0;
-  const NpyHeader h = read_steps_header(file, meta.info, &size);
-  const std::size_t rs = row_size(meta.info.feature_dim);
-  const std::uint64_t expected = h.total + h.rows * rs;
-  if (size < expected)
-    throw DatasetError(Reason::kTruncated, file,
-                       "truncated: the header announces " + std::to_string(h.rows) + " rows (" +
-                           std::to_string(expected) + " bytes) but the file has " +
-                           std::to_string(size) + " bytes");
+  const StepsLayout layout = steps_layout(file, meta.info, "");
+  const NpyHeader& h = layout.h;
+  const std::uint64_t size = layout.size;
+  const std::size_t rs = layout.rs;
+  const std::uint64_t expected = layout.expected;
   if (size > expected)
     throw DatasetError(Reason::kTrailingBytes, file,
                        std::to_string(size - expected) + " bytes after the " +
@@ -762,15 +782,11 @@ Dataset load_dataset(const fs::path& dir) {
 RecoveryReport recover_dataset(const fs::path& dir) {
   const Meta meta = read_meta(dir);
   const fs::path file = dir / kStepsFileName;
-  std::uint64_t size = 0;
-  const NpyHeader h = read_steps_header(file, meta.info, &size);
-  const std::size_t rs = row_size(meta.info.feature_dim);
-  const std::uint64_t expected = h.total + h.rows * rs;
-  if (size < expected)
-    throw DatasetError(Reason::kTruncated, file,
-                       "truncated: the header announces " + std::to_string(h.rows) + " rows (" +
-                           std::to_string(expected) + " bytes) but the file has " +
-                           std::to_string(size) + " bytes; committed rows are lost");
+  const StepsLayout layout = steps_layout(file, meta.info, "; committed rows are lost");
+  const NpyHeader& h = layout.h;
+  const std::uint64_t size = layout.size;
+  const std::size_t rs = layout.rs;
+  const std::uint64_t expected = layout.expected;
   RecoveryReport report;
   report.rows = h.rows;
   if (size > expected) {
