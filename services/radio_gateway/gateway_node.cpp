@@ -160,6 +160,7 @@ void GatewayNode::update_link_counters(const radio::RobotLink& link) {
   status_.set("replies_ok", s.replies_ok);
   status_.set("reply_timeouts", s.reply_timeouts);
   status_.set("unexpected_type", s.unexpected_type);
+  status_.set("stale_replies", s.stale_replies);
   status_.set("unexpected_source", s.unexpected_source);
   status_.set("undecodable", s.undecodable);
   status_.set("rtt_us_last", static_cast<std::uint64_t>(s.rtt_last_ms * 1000));

@@ -48,6 +48,8 @@ TEST(GatewayCorruption, EveryGoodReplyPublishedAndDamagedOnesCountedExactly) {
   const auto all = statuses.samples();
   const auto gw = roachlab::test::latest_status(all, "radio_gateway");
   const auto sm = roachlab::test::latest_status(all, "sim");
+  // The counters below must be the gateway's final ones (its last status, published on exit).
+  EXPECT_EQ(gw.state(), roach::SERVICE_STOPPING) << "the gateway's final status did not arrive";
   const auto damaged = counter_of(sm, "radio_replies_corrupted");
   std::printf(
       "sim damaged %llu of %llu replies; gateway: %llu checksum errors, %llu ok, %llu "
@@ -60,8 +62,14 @@ TEST(GatewayCorruption, EveryGoodReplyPublishedAndDamagedOnesCountedExactly) {
   EXPECT_GT(damaged, 3u);
   EXPECT_EQ(counter_of(gw, "checksum_errors"), damaged);
   EXPECT_EQ(counter_of(gw, "truncated_frames"), 0u);
-  // Every reply the simulator sent intact was accepted ...
-  EXPECT_EQ(counter_of(gw, "replies_ok"), counter_of(sm, "radio_replies_sent") - damaged);
+  // Every reply the simulator sent intact was accepted, or arrived too late for its exchange (a
+  // stale reply of the same type, or one of another type) and was counted: none vanished ...
+  const auto late = counter_of(gw, "stale_replies") + counter_of(gw, "unexpected_type");
+  std::printf("late replies: %llu; gateway counters:", static_cast<unsigned long long>(late));
+  for (const auto& c : gw.counters())
+    std::printf(" %s=%llu", c.name().c_str(), static_cast<unsigned long long>(c.value()));
+  std::printf("\n");
+  EXPECT_EQ(counter_of(gw, "replies_ok") + late, counter_of(sm, "radio_replies_sent") - damaged);
   // ... and every one of them that carried telemetry became a RobotTelemetry sample: all but the
   // start-up replies (WHO_AM_I, SET_PID_GAINS, ZERO_POS) and the ZERO_POS of each failsafe entry.
   EXPECT_EQ(counter_of(gw, "telemetry_published"),

@@ -375,6 +375,14 @@ const EndpointCounters& WriterBase::counters() const {
 const fdds::DataWriterQos& WriterBase::qos() const {
   return writer_->get_qos();
 }
+bool WriterBase::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                         static_cast<std::uint32_t>(ns % 1'000'000'000));
+  return writer_->wait_for_acknowledgments(d) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
 std::int32_t WriterBase::matched() const {
   return listener_->counters.current_matches.load();
 }

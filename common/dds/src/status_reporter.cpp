@@ -64,6 +64,11 @@ roach::ServiceStatus StatusReporter::snapshot() const {
   return s;
 }
 
+StatusReporter::~StatusReporter() {
+  if (writer_)
+    writer_->wait_for_acknowledgments(std::chrono::milliseconds(300));
+}
+
 void StatusReporter::publish() {
   writer_->write(snapshot());
 }

@@ -24,8 +24,46 @@ void RobotLink::write_command(const robot::Command& command) {
   ++stats_.commands_sent;
 }
 
+std::optional<robot::DecodedReply> RobotLink::reply_of(const xbee::Frame& frame) {
+  if (frame.type() != static_cast<std::uint8_t>(xbee::FrameType::rx_packet_16)) {
+    ++stats_.other_frames;
+    return std::nullopt;
+  }
+  auto rx = xbee::parse_rx_packet16(frame.data);
+  if (!rx.ok()) {
+    ++stats_.undecodable;
+    return std::nullopt;
+  }
+  if (rx->source != config_.robot_address) {
+    ++stats_.unexpected_source;
+    return std::nullopt;
+  }
+  auto decoded = robot::decode_reply(rx->rf_data);
+  if (!decoded.ok()) {
+    ++stats_.undecodable;
+    return std::nullopt;
+  }
+  last_rssi_dbm_ = rx->rssi_dbm();
+  return std::move(decoded.value());
+}
+
+void RobotLink::drain_stale_replies() {
+  std::uint8_t buf[512];
+  std::vector<xbee::Frame> frames;
+  while (const std::size_t n = stream_.read_some(buf, sizeof(buf), std::chrono::milliseconds(0))) {
+    frames.clear();
+    deframer_.feed(protocol::ByteSpan(buf, n), frames);
+    for (const auto& frame : frames) {
+      if (reply_of(frame))
+        ++stats_.stale_replies;
+    }
+  }
+}
+
 std::optional<Reply> RobotLink::exchange(const robot::Command& command,
                                          std::optional<robot::CommandCode> expect) {
+  if (expect)
+    drain_stale_replies();
   write_command(command);
   if (!expect)
     return std::nullopt;
@@ -44,32 +82,27 @@ std::optional<Reply> RobotLink::exchange(const robot::Command& command,
       continue;
     frames.clear();
     deframer_.feed(protocol::ByteSpan(buf, n), frames);
+    // Every frame of the read is accounted for; of several replies of the expected type the
+    // newest (the last) answers this command and the earlier ones are stale.
+    std::optional<robot::DecodedReply> match;
+    int rssi = 0;
     for (const auto& frame : frames) {
-      if (frame.type() != static_cast<std::uint8_t>(xbee::FrameType::rx_packet_16)) {
-        ++stats_.other_frames;
+      auto decoded = reply_of(frame);
+      if (!decoded)
         continue;
-      }
-      auto rx = xbee::parse_rx_packet16(frame.data);
-      if (!rx.ok()) {
-        ++stats_.undecodable;
-        continue;
-      }
-      if (rx->source != config_.robot_address) {
-        ++stats_.unexpected_source;
-        continue;
-      }
-      auto decoded = robot::decode_reply(rx->rf_data);
-      if (!decoded.ok()) {
-        ++stats_.undecodable;
-        continue;
-      }
       if (robot::reply_code(decoded->reply) != *expect) {
         ++stats_.unexpected_type;
         continue;
       }
+      if (match)
+        ++stats_.stale_replies;
+      match = std::move(decoded);
+      rssi = last_rssi_dbm_;
+    }
+    if (match) {
       Reply reply;
-      reply.payload = std::move(decoded.value());
-      reply.rssi_dbm = rx->rssi_dbm();
+      reply.payload = std::move(*match);
+      reply.rssi_dbm = rssi;
       reply.received = std::chrono::steady_clock::now();
       reply.rtt_ms = std::chrono::duration<double, std::milli>(reply.received - sent).count();
       record_rtt(reply.rtt_ms);
@@ -78,8 +111,13 @@ std::optional<Reply> RobotLink::exchange(const robot::Command& command,
     }
   }
   // The line went quiet mid-frame: give up on the partial frame so the next reply starts clean.
+  // Bytes after a false start may still hold whole frames: too late for this exchange, counted.
   frames.clear();
   deframer_.abandon_partial(frames);
+  for (const auto& frame : frames) {
+    if (reply_of(frame))
+      ++stats_.stale_replies;
+  }
   ++stats_.reply_timeouts;
   return std::nullopt;
 }

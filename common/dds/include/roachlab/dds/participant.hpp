@@ -12,6 +12,7 @@
 // the last of them and the Participant object are gone. Reader callbacks run on a DDS thread.
 #pragma once
 
+#include <chrono>
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -88,6 +89,7 @@ class WriterBase {
 
   bool write_raw(void* sample);
   bool assert_liveliness();
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
   const EndpointCounters& counters() const;
   const std::string& topic_name() const { return topic_; }
   const fdds::DataWriterQos& qos() const;
@@ -136,6 +138,11 @@ class Writer {
   // Publishes one sample; false (and counted in write_failures) if DDS refused it.
   bool write(const T& sample) { return base_.write_raw(const_cast<T*>(&sample)); }
   bool assert_liveliness() { return base_.assert_liveliness(); }
+  // Reliable writers: waits until every matched reader acknowledged what was written (true), or
+  // the timeout passed (false). Use it before exiting so the last sample is not lost.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    return base_.wait_for_acknowledgments(timeout);
+  }
   std::int32_t matched() const { return base_.matched(); }
   const EndpointCounters& counters() const { return base_.counters(); }
   const std::string& topic_name() const { return base_.topic_name(); }

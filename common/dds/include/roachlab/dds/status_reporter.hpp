@@ -19,6 +19,11 @@ namespace roachlab::dds {
 class StatusReporter {
  public:
   StatusReporter(Participant& participant, std::string host, std::uint32_t pid);
+  // Waits (at most 300 ms) until the monitors acknowledged the last status, so the final one a
+  // service publishes on its way out (STOPPING, the final counters) is not lost at exit.
+  ~StatusReporter();
+  StatusReporter(const StatusReporter&) = delete;
+  StatusReporter& operator=(const StatusReporter&) = delete;
 
   // The counter with this name, created at 0 on first use. The reference stays valid for the
   // reporter's lifetime; increment it from any thread.

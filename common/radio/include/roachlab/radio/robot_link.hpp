@@ -32,9 +32,13 @@ struct LinkStats {
   std::uint64_t frames_ok = 0, checksum_errors = 0, truncated_frames = 0, oversize_length = 0,
                 escape_errors = 0, bytes_discarded = 0;
   // From the payloads:
-  std::uint64_t replies_ok = 0;         // a reply of the expected type arrived in time
-  std::uint64_t reply_timeouts = 0;     // none did
-  std::uint64_t unexpected_type = 0;    // a reply of another type (late reply, wrong command)
+  std::uint64_t replies_ok = 0;       // a reply of the expected type arrived in time
+  std::uint64_t reply_timeouts = 0;   // none did
+  std::uint64_t unexpected_type = 0;  // a reply of another type (late reply, wrong command)
+  // A reply of the expected type that belongs to an earlier command: waiting before the command
+  // was written (it came after its own exchange timed out), or followed by a newer one in the
+  // same read (the newest is the reply). Counted and dropped, never returned.
+  std::uint64_t stale_replies = 0;
   std::uint64_t unexpected_source = 0;  // an RX frame from another radio address
   std::uint64_t undecodable = 0;        // an RX payload that did not decode
   std::uint64_t other_frames = 0;       // XBee frames that are not RX packets (TX status, AT)
@@ -79,6 +83,11 @@ class RobotLink {
  private:
   void write_command(const robot::Command& command);
   void record_rtt(double ms);
+  // Reads and drops (counting them) the replies already waiting: called before each exchange.
+  void drain_stale_replies();
+  // A frame's robot reply, or nullopt with the reason counted (not an RX packet, another
+  // address, undecodable).
+  std::optional<robot::DecodedReply> reply_of(const xbee::Frame& frame);
 
   io::ByteStream& stream_;
   LinkConfig config_;
@@ -86,6 +95,7 @@ class RobotLink {
   LinkStats stats_;
   std::deque<double> rtts_;
   std::chrono::steady_clock::time_point last_write_{};
+  int last_rssi_dbm_ = 0;  // of the last frame reply_of() decoded
 };
 
 }  // namespace roachlab::radio
