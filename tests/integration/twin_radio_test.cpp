@@ -6,7 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "roachlab/io/serial_port.hpp"
 #include "roachlab/protocol/robot_payload.hpp"
@@ -105,3 +108,41 @@ TEST(TwinRadio, CorruptedRepliesAreCountedExactlyAndEveryGoodOneIsDelivered) {
 }
 
 }  // namespace
+
+// A reset's run number appears together with the reset state: no snapshot carries the new run's
+// number with the previous run's pose and clock (tools wait for the number, then read the pose).
+TEST(TwinRadio, ResetRunNumberNeverCarriesThePreviousRunsState) {
+  roachlab::twin::RealtimeTwin twin(carpet());
+  std::mutex m;
+  std::vector<std::pair<std::uint32_t, double>> seen;  // (run, truth time) per snapshot
+  twin.set_tick_observer([&](const roachlab::twin::TwinSnapshot& s) {
+    std::lock_guard<std::mutex> lock(m);
+    seen.emplace_back(s.run, s.truth.time);
+  });
+  twin.start();
+  roachlab::sim::StartState far;
+  far.x = 0.5;
+  for (std::uint32_t run = 1; run <= 20; ++run) {
+    std::this_thread::sleep_for(60ms);  // the previous run's clock is at ~0.06 s
+    twin.request_reset(run, run % 2 ? far : roachlab::sim::StartState{}, run);
+    // Snapshots polled from another thread must agree too.
+    for (int i = 0; i < 20; ++i) {
+      const auto s = twin.snapshot();
+      if (s.run == run) {
+        EXPECT_LT(s.truth.time, 0.055) << "run " << run << " polled with an older clock";
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  twin.stop();
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_GT(seen.size(), 500u);
+  std::uint32_t run = 0;
+  for (const auto& [r, t] : seen) {
+    if (r != run) {
+      EXPECT_LT(t, 0.01) << "first snapshot of run " << r << " has the previous run's clock";
+      run = r;
+    }
+  }
+  EXPECT_EQ(run, 20u);
+}

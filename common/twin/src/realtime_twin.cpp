@@ -66,8 +66,6 @@ void RealtimeTwin::loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       reset.swap(pending_reset_);
-      if (reset)
-        snapshot_.run = reset->run;
     }
     if (reset) {
       sim_->reset(reset->seed, reset->start);
@@ -111,6 +109,10 @@ void RealtimeTwin::loop() {
     TwinSnapshot snap;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // The run number changes together with the state: a reader never sees the new run's
+      // number with the previous run's pose.
+      if (reset)
+        snapshot_.run = reset->run;
       snapshot_.truth = truth;
       if (natnet_)
         snapshot_.natnet = natnet_->stats();
