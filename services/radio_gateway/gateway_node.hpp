@@ -28,7 +28,9 @@ struct GatewayConfig {
   radio::LinkConfig link{};
   radio::GateConfig gate{};
   radio::TelemetryScales scales{};
-  std::chrono::milliseconds period{100};  // exchange period while no new command arrives
+  // Exchange period while no new command arrives (the current setpoint is repeated): bounds
+  // the age of the telemetry the planner plans from.
+  std::chrono::milliseconds period{25};
   std::chrono::milliseconds reconnect_delay{1000};
 };
 

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   auto& cli = app.cli();
   std::string robot_address = "0x0001";
   int api_mode = 1;
-  int timeout_ms = 250, reply_timeout_ms = 80, period_ms = 100;
+  int timeout_ms = 250, reply_timeout_ms = 80, period_ms = 25;
   cli.add_option("--device", cfg.device, "Serial device of the XBee (or the simulator's pty)")
       ->capture_default_str();
   cli.add_option("--baud", cfg.baud, "Baud rate: 57600, 111111, 115200 or 230400")
@@ -29,7 +29,9 @@ int main(int argc, char** argv) {
   cli.add_option("--reply-timeout-ms", reply_timeout_ms, "Wait this long for a robot reply")
       ->check(CLI::Range(5, 1000))
       ->capture_default_str();
-  cli.add_option("--period-ms", period_ms, "Exchange period while no new command arrives")
+  cli.add_option("--period-ms", period_ms,
+                 "Exchange period while no new command arrives: the current setpoint (or zero) is "
+                 "sent again, so telemetry is at most this old (the planner's state uses it)")
       ->check(CLI::Range(10, 1000))
       ->capture_default_str();
   cli.add_option("--max-rate-hz", cfg.gate.max_rate_hz, "Clamp leg-rate setpoints to +/- this")

@@ -101,11 +101,14 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
   state::Action executing{0.0, 0.0};  // what the robot runs in the coming interval
   state::Action pending{0.0, 0.0};    // latency: decided last step, takes effect now
 
+  // With telemetry_from_last_command: the reply the robot sent to the last command.
+  sim::RobotTelemetry reply = sim.telemetry();
   for (int step = 0;; ++step) {
     const sim::GroundTruth truth = sim.ground_truth();
     r.diverged = r.diverged || truth.diverged;
-    const auto s =
-        assembler.update(pose_from_ground_truth(truth), telemetry.convert(sim.telemetry()));
+    const auto s = assembler.update(
+        pose_from_ground_truth(truth),
+        telemetry.convert(settings.telemetry_from_last_command ? reply : sim.telemetry()));
     if (!s)
       throw std::logic_error("runner: the simulator pose was rejected");
     r.states.push_back(*s);
@@ -147,6 +150,7 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
     if (delay_ticks > 0)
       sim.advance_ticks(delay_ticks);  // the previous setpoint is still the robot's
     sim.set_velocity_setpoint(setpoint_counts_per_ms(apply[0]), setpoint_counts_per_ms(apply[1]));
+    reply = sim.telemetry();
     sim.advance_ticks(period_ticks - delay_ticks);
     ++r.steps;
   }

@@ -143,6 +143,28 @@ TEST(PlanningRunner, OneStepCommandLatency) {
     EXPECT_EQ(c.executing[k], r.applied[k - 1]);  // the previous command
 }
 
+TEST(PlanningRunner, TelemetryFromTheLastCommandIsOneStepOld) {
+  // Open loop (the trajectory does not depend on the telemetry): with the option, the telemetry
+  // part of state k is what the fresh run had at state k - 1 (the reply to the command sent
+  // then); the pose part is the same in both.
+  const rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  rp::RunSettings s;
+  s.max_steps = 8;
+  ConstantController c({6.0, 5.0});
+  sim::Simulator a(sim::SimConfig{}), b(sim::SimConfig{});
+  const auto fresh = rp::run_closed_loop(a, c, task, s);
+  s.telemetry_from_last_command = true;
+  const auto stale = rp::run_closed_loop(b, c, task, s);
+  ASSERT_EQ(stale.states.size(), fresh.states.size());
+  for (std::size_t k = 1; k < stale.states.size(); ++k) {
+    for (int i : {rs::kCosCrankL, rs::kSinCrankR, rs::kWz, rs::kBemfL})
+      EXPECT_DOUBLE_EQ(stale.states[k][i], fresh.states[k - 1][i]) << "state " << k << " " << i;
+    EXPECT_DOUBLE_EQ(stale.states[k][rs::kX], fresh.states[k][rs::kX]) << k;
+  }
+  // The legs turn, so the two really differ.
+  EXPECT_NE(stale.states[4][rs::kCosCrankL], fresh.states[4][rs::kCosCrankL]);
+}
+
 TEST(PlanningRunner, StopsWhenFinishedOrOffTheArena) {
   sim::Simulator simulator(sim::SimConfig{});
   rp::DifferentialDrive dd;

@@ -43,6 +43,10 @@ struct RunSettings {
   // one takes over, as on the live system (mocap frame -> command bytes at the radio, ~10-30 ms,
   // plus the radio's own latency).
   double command_delay = 0.0;
+  // The telemetry in each state is the robot's reply to the previous command (sampled when that
+  // command arrived, ~0.1 s old), as over the radio when the gateway exchanges only once per
+  // command; false: telemetry sampled at the decision, as the data collection does.
+  bool telemetry_from_last_command = false;
   double finish_tolerance = 0.1;  // PathTracker: within this of the last waypoint [m]
   bool stop_when_finished = true;
   std::optional<ArenaBounds> arena;  // stop when the robot leaves it (shrunk by arena_margin)
