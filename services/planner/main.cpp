@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_flag("--fix-first-action", cfg.mpc.fix_first_action,
                "Latency compensation: the first action of every candidate is the one in flight");
+  cli.add_option("--heading-lookahead", cfg.mpc.heading_lookahead,
+                 "MPC heading term towards the path point this far ahead [m]; 0: the paper's "
+                 "(segment direction), 0.2 corrects sideways offsets (docs/planner.md)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cli.add_option("--min-rate", cfg.mpc.left.min, "Lowest leg-rate setpoint [rev/s]")
       ->capture_default_str();
   cli.add_option("--max-rate", cfg.mpc.left.max, "Highest leg-rate setpoint [rev/s]")

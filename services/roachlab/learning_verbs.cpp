@@ -198,10 +198,10 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
   {
     struct FollowOptions {
       std::string controller = "mpc", model, path = "straight", terrain = "carpet", plot;
-      double scale = 1.0;
+      double scale = 1.0, command_delay = -1.0, lookahead = 0.0;
       int runs = 1, max_steps = 200, samples = 500, horizon = 4;
       std::uint64_t seed = 1;
-      bool latency = true, fix_first = false;
+      bool latency = true, fix_first = false, stale_telemetry = false;
     };
     auto o = std::make_shared<FollowOptions>();
     auto* cmd = app.add_subcommand(
@@ -225,7 +225,17 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--samples", o->samples, "MPC candidates N")->capture_default_str();
     cmd->add_option("--horizon", o->horizon, "MPC horizon H")->capture_default_str();
     cmd->add_flag("--fix-first-action", o->fix_first, "MPC latency compensation");
+    cmd->add_option("--heading-lookahead", o->lookahead,
+                    "MPC: heading term towards the path point this far ahead [m] (0: paper's)")
+        ->capture_default_str();
     cmd->add_flag("!--no-latency", o->latency, "Apply each action at once (no one-step latency)");
+    cmd->add_option("--command-delay", o->command_delay,
+                    "Instead of the one-step latency: each new action takes effect this many "
+                    "seconds after the decision (0 <= s < 0.1; the live system's is ~0.02)")
+        ->check(CLI::Range(0.0, 0.099));
+    cmd->add_flag("--telemetry-from-last-command", o->stale_telemetry,
+                  "Telemetry in the state is the reply to the previous command (~0.1 s old), as "
+                  "from a radio gateway exchanging once per command");
     cmd->add_option("--plot", o->plot, "Write the first run's paths as a PNG");
     verbs.push_back(
         {cmd, [o] {
@@ -250,7 +260,9 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              planning::RunSettings rs;
              rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);
              rs.max_steps = o->max_steps;
-             rs.command_latency = o->latency;
+             rs.command_latency = o->latency && o->command_delay < 0.0;
+             rs.command_delay = std::max(0.0, o->command_delay);
+             rs.telemetry_from_last_command = o->stale_telemetry;
              const planning::Task task =
                  planning::make_task(kind, {rs.start.x, rs.start.y, rs.start.yaw}, o->scale);
              std::unique_ptr<planning::Controller> controller;
@@ -259,6 +271,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                ms.samples = o->samples;
                ms.horizon = o->horizon;
                ms.fix_first_action = o->fix_first;
+               ms.heading_lookahead = o->lookahead;
                ms.seed = rs.sim_seed;
                controller = std::make_unique<planning::RandomShootingMpc>(
                    std::make_unique<planning::LearnedMotionModel>(*model), ms);
@@ -270,14 +283,16 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              sum += c;
              sum2 += c * c;
              finished += res.finished ? 1 : 0;
-             double plan_ms = 0;
-             for (double p : res.planning_seconds)
+             double plan_ms = 0, plan_max_ms = 0;
+             for (double p : res.planning_seconds) {
                plan_ms += p * 1e3;
+               plan_max_ms = std::max(plan_max_ms, p * 1e3);
+             }
              std::printf(
                  "run %d: cost %.3f per point, %d steps, %s, planning %.2f ms "
-                 "mean\n",
+                 "mean, %.2f ms max\n",
                  r + 1, c, res.steps, res.finished ? "finished" : "not finished",
-                 res.steps > 0 ? plan_ms / res.steps : 0.0);
+                 res.steps > 0 ? plan_ms / res.steps : 0.0, plan_max_ms);
              if (r == 0 && !o->plot.empty()) {
                experiments::plot_paths(task.path, {{res.trajectory, ""}}, o->plot,
                                        o->controller + " on " + o->terrain + ", " + o->path +

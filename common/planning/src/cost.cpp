@@ -78,8 +78,10 @@ void CandidateCosts::resize(Eigen::Index n) {
 }
 
 void score_candidates(const Path& path, int start_segment, const CostWeights& w,
-                      const RolloutPoints& pts, CandidateCosts& out) {
+                      const RolloutPoints& pts, CandidateCosts& out, double heading_lookahead) {
   check_segment(path, start_segment);
+  if (!(heading_lookahead >= 0.0) || !std::isfinite(heading_lookahead))
+    throw std::invalid_argument("cost: heading lookahead must be finite and >= 0");
   const Eigen::Index n = pts.candidates();
   const Eigen::Index horizon = pts.horizon();
   if (out.total.size() != n)
@@ -97,7 +99,13 @@ void score_candidates(const Path& path, int start_segment, const CostWeights& w,
       const double x = pts.x(i, h);
       const double y = pts.y(i, h);
       SegmentProjection pr = project(cur, x, y);
-      const double heading_dir = dir;  // the segment before this point's switch test
+      double heading_dir = dir;  // the segment before this point's switch test
+      if (heading_lookahead > 0.0) {
+        // Signed offset left of the segment's line (cross product with the unit direction).
+        const double offset =
+            (cur.c * (y - cur.sy) - cur.d * (x - cur.sx)) * std::sqrt(cur.inv_len2);
+        heading_dir -= std::atan(offset / heading_lookahead);
+      }
       if (k < last) {
         const Segment nxt = segment_of(path, k + 1);
         const SegmentProjection pn = project(nxt, x, y);

@@ -118,7 +118,8 @@ void RandomShootingMpc::act(const ControlInput& in, ControlOutput& out) {
     std::swap(cur, nxt);
   }
 
-  score_candidates(path, in.segment, in.task->weights, points_, costs_);
+  score_candidates(path, in.segment, in.task->weights, points_, costs_,
+                   settings_.heading_lookahead);
   Eigen::Index best = 0;
   for (Eigen::Index i = 1; i < n; ++i) {
     if (costs_.total[i] < costs_.total[best])

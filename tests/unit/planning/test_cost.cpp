@@ -196,3 +196,32 @@ TEST(PlanningCost, OffArena) {
   EXPECT_TRUE(rp::off_arena(a, 1.95, 0.0, 0.1));
   EXPECT_TRUE(rp::off_arena(a, NAN, 0.0));
 }
+
+TEST(PlanningCost, HeadingLookaheadPullsTowardsTheLine) {
+  // Candidates 0.2 m left of the line: parallel (yaw 0) and heading back at atan(0.2 / 0.4).
+  const double back = -std::atan(0.2 / 0.4);
+  rp::RolloutPoints pts;
+  pts.resize(2, 1);
+  set_point(pts, 0, 0, 0.5, 0.2, 0.0);
+  set_point(pts, 1, 0, 0.5, 0.2, back);
+  rp::CandidateCosts paper, pursuit;
+  rp::score_candidates(kLine, 0, kW, pts, paper);
+  rp::score_candidates(kLine, 0, kW, pts, pursuit, 0.4);
+  // The paper's term: parallel is free, turning back costs its angle.
+  EXPECT_NEAR(paper.heading[0], 0.0, 1e-6);
+  EXPECT_NEAR(paper.heading[1], -back, 1e-6);
+  // With the lookahead the reference points back at the line: the turned candidate is free and
+  // the parallel one pays the angle; distance and progress are unchanged.
+  EXPECT_NEAR(pursuit.heading[0], -back, 1e-6);
+  EXPECT_NEAR(pursuit.heading[1], 0.0, 1e-6);
+  EXPECT_LT(pursuit.total[1], pursuit.total[0]);
+  EXPECT_NEAR(pursuit.distance[0], paper.distance[0], 1e-9);
+  EXPECT_NEAR(pursuit.progress[1], paper.progress[1], 1e-9);
+  // Right of the line it points left; on the line it is the paper's term.
+  set_point(pts, 0, 0, 0.5, -0.2, -back);
+  set_point(pts, 1, 0, 0.5, 0.0, 0.3);
+  rp::score_candidates(kLine, 0, kW, pts, pursuit, 0.4);
+  EXPECT_NEAR(pursuit.heading[0], 0.0, 1e-6);
+  EXPECT_NEAR(pursuit.heading[1], 0.3, 1e-6);
+  EXPECT_THROW(rp::score_candidates(kLine, 0, kW, pts, pursuit, -0.1), std::invalid_argument);
+}

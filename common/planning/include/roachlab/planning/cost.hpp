@@ -66,8 +66,13 @@ struct CandidateCosts {
 // The current state itself is not scored (the paper's code also scores it; that adds the same
 // constant to every candidate and does not change the choice). Allocation-free when `out` has
 // been resized to points.candidates().
+// heading_lookahead > 0 [m] replaces the heading direction by the direction towards the point
+// `heading_lookahead` ahead on the segment's line (pure pursuit): dir - atan(offset / lookahead),
+// offset = the point's signed distance left of the line. On the line it is the paper's term; off
+// it, the heading term pulls back towards the path. 0: the paper's term.
 void score_candidates(const Path& path, int start_segment, const CostWeights& weights,
-                      const RolloutPoints& points, CandidateCosts& out);
+                      const RolloutPoints& points, CandidateCosts& out,
+                      double heading_lookahead = 0.0);
 
 // Cost of one trajectory (Eqn. 1 summed over its points).
 struct PathCostSummary {

@@ -31,6 +31,8 @@ struct MpcSettings {
   ActionBounds left{};            // per-side sampling range [rev/s]
   ActionBounds right{};
   std::uint64_t seed = 1;  // sampling generator seed (reset() restarts it)
+  // [m] score_candidates' heading_lookahead (0: the paper's heading term).
+  double heading_lookahead = 0.0;
 };
 
 // Small portable generator (SplitMix64): the same samples on every platform and library.
