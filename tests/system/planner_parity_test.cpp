@@ -3,7 +3,12 @@
 // the executed path must agree within 20% (mean over the runs) on the straight and the left path
 // on carpet. The lockstep runs model the live system's command latency (RunSettings::
 // command_delay, 20 ms: mocap frame -> command bytes p50 ~12 ms plus the pose's mean age at
-// 120 Hz). Label `long` (~3 min): ctest --test-dir build -L long -R PlannerParity
+// 120 Hz). Both sides use the MPC's pure-pursuit heading reference (heading_lookahead 0.2 m):
+// with the paper's heading term single runs vary too much (coefficient of variation up to 0.65
+// on the left path) for 20% to be resolvable in a test's time (docs/planner.md). The test
+// prints the ratio's standard error. Label `long` (~8 min with 16 runs per path):
+//   ctest --test-dir build -L long -R PlannerParity
+// Env: ROACHLAB_PARITY_RUNS, ROACHLAB_PARITY_FIRST_SEED, ROACHLAB_PARITY_DUMP (per-run traces).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -16,6 +21,7 @@
 #include <filesystem>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "harness.hpp"
 #include "process.hpp"
@@ -33,11 +39,12 @@ using roachlab::test::ChildProcess;
 namespace fs = std::filesystem;
 namespace planning = roachlab::planning;
 constexpr int kDomain = 160;
-// Runs per path (env ROACHLAB_PARITY_RUNS): single runs vary by +/- 40%, so the mean of 6 has a
-// standard error of about 15%.
+// Runs per path (env ROACHLAB_PARITY_RUNS): single runs' costs vary with a coefficient of
+// variation of ~0.3 (docs/planner.md), so with 16 runs on each side the ratio of the means has a
+// standard error of ~10%.
 int runs() {
   const char* v = std::getenv("ROACHLAB_PARITY_RUNS");
-  return v ? std::max(1, std::atoi(v)) : 6;
+  return v ? std::max(1, std::atoi(v)) : 16;
 }
 // First simulator seed (env ROACHLAB_PARITY_FIRST_SEED, default 1); seeds first .. first+runs-1.
 int first_seed() {
@@ -47,7 +54,23 @@ int first_seed() {
 // A DDS run that the planner had to interrupt (stale pose or telemetry: the machine starved a
 // service) is not the controller's run: it is repeated, at most this many times, and reported.
 constexpr int kRetries = 2;
+// Env ROACHLAB_PARITY_DUMP=<dir>: per-run CSV traces (lockstep steps, the DDS planner's
+// PlannerStatus per step, the sim's ground truth at 20 Hz) for comparing a run with its twin.
+std::optional<fs::path> dump_dir() {
+  const char* v = std::getenv("ROACHLAB_PARITY_DUMP");
+  if (v == nullptr || *v == '\0')
+    return std::nullopt;
+  fs::create_directories(v);
+  return fs::path(v);
+}
+std::FILE* open_dump(const fs::path& dir, const std::string& name, const char* header) {
+  std::FILE* f = std::fopen((dir / name).string().c_str(), "w");
+  if (f != nullptr)
+    std::fputs(header, f);
+  return f;
+}
 constexpr double kLiveDelay = 0.02;  // [s]
+constexpr double kLookahead = 0.2;   // [m] MpcSettings::heading_lookahead on both sides
 
 struct PathCase {
   const char* name;
@@ -88,6 +111,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
 
   // ---- lockstep: the planner's default MPC (N 500, H 4, seed 1), start (0, 0, 0), seeds 1..K
   double lockstep[2] = {0, 0};
+  std::vector<double> lockstep_runs[2], dds_runs[2];
   for (int c = 0; c < 2; ++c) {
     for (int k = kFirst; k < kFirst + kRuns; ++k) {
       roachlab::sim::SimConfig sc;
@@ -98,12 +122,26 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
       rs.max_steps = kCases[c].steps;
       rs.command_delay = kLiveDelay;
       const planning::Task task = planning::make_task(kCases[c].kind, {0, 0, 0});
-      planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(model),
-                                      planning::MpcSettings{});
+      planning::MpcSettings ms;
+      ms.heading_lookahead = kLookahead;
+      planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(model), ms);
       const auto r = planning::run_closed_loop(sim, mpc, task, rs);
+      if (const auto d = dump_dir()) {
+        std::FILE* f = open_dump(
+            *d, "lockstep_" + std::string(kCases[c].name) + "_" + std::to_string(k) + ".csv",
+            "step,x,y,yaw,left_hz,right_hz\n");
+        for (std::size_t i = 0; f != nullptr && i < r.trajectory.size(); ++i) {
+          const auto a = i < r.actions.size() ? r.actions[i] : roachlab::state::Action{0, 0};
+          std::fprintf(f, "%zu,%.5f,%.5f,%.5f,%.3f,%.3f\n", i, r.trajectory[i].x, r.trajectory[i].y,
+                       r.trajectory[i].yaw, a[0], a[1]);
+        }
+        if (f != nullptr)
+          std::fclose(f);
+      }
       std::printf("lockstep %-8s seed %d: cost %.3f, %d steps\n", kCases[c].name, k, r.cost.mean(),
                   r.steps);
       lockstep[c] += r.cost.mean() / kRuns;
+      lockstep_runs[c].push_back(r.cost.mean());
     }
   }
 
@@ -111,8 +149,11 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   roachlab::dds::Participant participant(roachlab::test::loopback_config("parity", kDomain));
   roachlab::test::Collector<roach::ServiceStatus> status;
   roachlab::test::Collector<roach::SimGroundTruth> truth;
+  roachlab::test::Collector<roach::PlannerStatus> planner_status;
   auto st = participant.create_reader(roachlab::dds::topics::kServiceStatus, status.callback());
   auto gt = participant.create_reader(roachlab::dds::topics::kSimGroundTruth, truth.callback());
+  auto ps_reader =
+      participant.create_reader(roachlab::dds::topics::kPlannerStatus, planner_status.callback());
   auto control = participant.create_writer(roachlab::dds::topics::kSimControl);
   const std::string port = std::to_string(20000 + (getpid() + 11) % 20000);
   const std::string link = (dir / "radio0").string();
@@ -151,9 +192,10 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         }
         ASSERT_TRUE(applied) << "the sim did not apply reset " << request;
         std::this_thread::sleep_for(300ms);  // at rest, as after the lockstep reset
-        ChildProcess planner(
-            with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path", kCases[c].name,
-                  "--max-steps", std::to_string(kCases[c].steps)}));
+        const std::size_t status_from = planner_status.size();
+        ChildProcess planner(with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path",
+                                   kCases[c].name, "--max-steps", std::to_string(kCases[c].steps),
+                                   "--heading-lookahead", std::to_string(kLookahead)}));
         have_cost = false;
         const auto run_deadline =
             std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);
@@ -172,6 +214,36 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         }
         planner.kill(SIGTERM);
         EXPECT_EQ(planner.wait(5s), 0);
+        if (const auto d = dump_dir()) {
+          const std::string tag = std::string(kCases[c].name) + "_" + std::to_string(k) + "_" +
+                                  std::to_string(attempt) + ".csv";
+          std::FILE* f = open_dump(*d, "dds_status_" + tag,
+                                   "step,active,stop_reason,left_hz,right_hz,pred_cost,"
+                                   "planning_s,pose_age_s,telemetry_age_s,segment,stamp_ns\n");
+          const auto all = planner_status.samples();
+          for (std::size_t i = status_from; f != nullptr && i < all.size(); ++i) {
+            const auto& q = all[i];
+            const float l = q.best_actions().empty() ? 0.0F : q.best_actions()[0].left_rate_hz();
+            const float rr = q.best_actions().empty() ? 0.0F : q.best_actions()[0].right_rate_hz();
+            std::fprintf(f, "%u,%d,%s,%.3f,%.3f,%.4f,%.5f,%.5f,%.5f,%u,%lld\n", q.step(),
+                         q.active() ? 1 : 0, q.stop_reason().c_str(), l, rr,
+                         q.predicted_cost().total(), q.planning_time_s(), q.pose_age_s(),
+                         q.telemetry_age_s(), q.path_segment(),
+                         static_cast<long long>(q.stamp_ns()));
+          }
+          if (f != nullptr)
+            std::fclose(f);
+          f = open_dump(*d, "dds_truth_" + tag, "sim_time_s,x,y,qw,qz,stamp_ns\n");
+          for (const auto& g : truth.samples()) {
+            if (f == nullptr || g.run() != request)
+              continue;
+            std::fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.5f,%lld\n", g.sim_time_s(), g.position_m().x(),
+                         g.position_m().y(), g.orientation().w(), g.orientation().z(),
+                         static_cast<long long>(g.stamp_ns()));
+          }
+          if (f != nullptr)
+            std::fclose(f);
+        }
         ASSERT_TRUE(have_cost) << kCases[c].name << " run " << k << ": no executed cost";
         if (interrupted == 0)
           break;
@@ -183,6 +255,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         ++still_interrupted;
       std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, cost);
       dds[c] += cost / kRuns;
+      dds_runs[c].push_back(cost);
     }
   }
   for (ChildProcess* p : {&mocap, &gateway, &sim}) {
@@ -191,10 +264,26 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   }
   std::printf("%d DDS runs repeated after an interruption, %d still interrupted\n", retried,
               still_interrupted);
+  // Standard error of a mean over the runs (sample standard deviation / sqrt(n)).
+  auto standard_error = [](const std::vector<double>& v, double mean) {
+    if (v.size() < 2)
+      return 0.0;
+    double ss = 0.0;
+    for (double x : v)
+      ss += (x - mean) * (x - mean);
+    return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+  };
   for (int c = 0; c < 2; ++c) {
     const double ratio = dds[c] / lockstep[c];
-    std::printf("%-8s mean cost over %d runs: DDS %.3f, lockstep %.3f, ratio %.2f\n",
-                kCases[c].name, kRuns, dds[c], lockstep[c], ratio);
+    // The ratio's standard error (first order: the relative errors of the two means add).
+    const double se_d = standard_error(dds_runs[c], dds[c]) / dds[c];
+    const double se_l = standard_error(lockstep_runs[c], lockstep[c]) / lockstep[c];
+    const double se = ratio * std::sqrt(se_d * se_d + se_l * se_l);
+    std::printf(
+        "%-8s mean cost over %d runs: DDS %.3f, lockstep %.3f, ratio %.2f (+/- %.2f standard "
+        "error, 95%% interval %.2f-%.2f)\n",
+        kCases[c].name, kRuns, dds[c], lockstep[c], ratio, se, ratio - 1.96 * se,
+        ratio + 1.96 * se);
     EXPECT_GT(ratio, 0.8) << kCases[c].name;
     EXPECT_LT(ratio, 1.2) << kCases[c].name;
   }

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -65,7 +66,17 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   }
   std::size_t active = 0;
   double planning_max = 0;
-  for (const auto& st : planner_status.samples()) {
+  // Gaps between consecutive planning steps (PlannerStatus is written right after the command):
+  // a command-deadline miss is a gap over 120 ms; report the three largest and where they were.
+  const auto steps = planner_status.samples();
+  std::vector<std::pair<double, std::uint32_t>> gaps;
+  for (std::size_t i = 1; i < steps.size(); ++i)
+    gaps.emplace_back((steps[i].stamp_ns() - steps[i - 1].stamp_ns()) * 1e-6, steps[i].step());
+  std::sort(gaps.rbegin(), gaps.rend());
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, gaps.size()); ++i)
+    std::printf("gap %.1f ms before step %u (of %zu)\n", gaps[i].first, gaps[i].second,
+                steps.size());
+  for (const auto& st : steps) {
     if (!st.active())
       continue;
     ++active;
