@@ -1,9 +1,13 @@
 #include "learning_verbs.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <thread>
+#include <utility>
 
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
@@ -21,6 +25,47 @@
 #include "roachlab/sim/terrain.hpp"
 
 namespace roachlab::cli {
+
+namespace {
+
+// Wall-clock pacing for `follow --paced`: each act() starts on the next 100 ms boundary, as in
+// the live planner's loop (so the CPU idles between steps), and the planning time is the inner
+// controller's own.
+class PacedController final : public planning::Controller {
+ public:
+  explicit PacedController(std::unique_ptr<planning::Controller> inner)
+      : inner_(std::move(inner)), next_(std::chrono::steady_clock::now()) {}
+  const char* name() const override { return inner_->name(); }
+  void reset() override { inner_->reset(); }
+  using planning::Controller::act;
+  void act(const planning::ControlInput& in, planning::ControlOutput& out) override {
+    next_ += std::chrono::milliseconds(100);
+    std::this_thread::sleep_until(next_);
+    const auto t0 = std::chrono::steady_clock::now();
+    inner_->act(in, out);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    sum_ms_ += ms;
+    max_ms_ = std::max(max_ms_, ms);
+    ++steps_;
+  }
+  // The inner controller's planning time (without the pacing sleep) since the last call.
+  std::pair<double, double> take_mean_max_ms() {
+    const std::pair<double, double> r{steps_ > 0 ? sum_ms_ / steps_ : 0.0, max_ms_};
+    sum_ms_ = max_ms_ = 0.0;
+    steps_ = 0;
+    return r;
+  }
+
+ private:
+  std::unique_ptr<planning::Controller> inner_;
+  std::chrono::steady_clock::time_point next_;
+  double sum_ms_ = 0.0, max_ms_ = 0.0;
+  int steps_ = 0;
+};
+
+}  // namespace
+
 namespace {
 
 sim::Terrain terrain_or_throw(const std::string& name) {
@@ -201,7 +246,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
       double scale = 1.0, command_delay = -1.0, lookahead = 0.0;
       int runs = 1, max_steps = 200, samples = 500, horizon = 4;
       std::uint64_t seed = 1;
-      bool latency = true, fix_first = false, stale_telemetry = false;
+      bool latency = true, fix_first = false, stale_telemetry = false, paced = false;
     };
     auto o = std::make_shared<FollowOptions>();
     auto* cmd = app.add_subcommand(
@@ -236,6 +281,9 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_flag("--telemetry-from-last-command", o->stale_telemetry,
                   "Telemetry in the state is the reply to the previous command (~0.1 s old), as "
                   "from a radio gateway exchanging once per command");
+    cmd->add_flag("--paced", o->paced,
+                  "Plan at most every 100 ms of wall time, as the live loop (planning times as "
+                  "the live planner sees them; the run takes real time)");
     cmd->add_option("--plot", o->plot, "Write the first run's paths as a PNG");
     verbs.push_back(
         {cmd, [o] {
@@ -278,6 +326,12 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              } else {
                controller = std::make_unique<planning::DifferentialDrive>();
              }
+             PacedController* paced = nullptr;
+             if (o->paced) {
+               auto p = std::make_unique<PacedController>(std::move(controller));
+               paced = p.get();
+               controller = std::move(p);
+             }
              const auto res = planning::run_closed_loop(simulator, *controller, task, rs);
              const double c = res.cost.mean();
              sum += c;
@@ -287,6 +341,11 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              for (double p : res.planning_seconds) {
                plan_ms += p * 1e3;
                plan_max_ms = std::max(plan_max_ms, p * 1e3);
+             }
+             if (paced != nullptr) {
+               const auto [mean_ms, max_ms] = paced->take_mean_max_ms();
+               plan_ms = mean_ms * res.steps;
+               plan_max_ms = max_ms;
              }
              std::printf(
                  "run %d: cost %.3f per point, %d steps, %s, planning %.2f ms "
