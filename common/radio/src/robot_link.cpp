@@ -24,7 +24,7 @@ void RobotLink::write_command(const robot::Command& command) {
   ++stats_.commands_sent;
 }
 
-std::optional<robot::DecodedReply> RobotLink::reply_of(const xbee::Frame& frame) {
+std::optional<Reply> RobotLink::reply_of(const xbee::Frame& frame) {
   if (frame.type() != static_cast<std::uint8_t>(xbee::FrameType::rx_packet_16)) {
     ++stats_.other_frames;
     return std::nullopt;
@@ -43,8 +43,10 @@ std::optional<robot::DecodedReply> RobotLink::reply_of(const xbee::Frame& frame)
     ++stats_.undecodable;
     return std::nullopt;
   }
-  last_rssi_dbm_ = rx->rssi_dbm();
-  return std::move(decoded.value());
+  Reply reply;
+  reply.payload = std::move(decoded.value());
+  reply.rssi_dbm = rx->rssi_dbm();
+  return reply;
 }
 
 void RobotLink::drain_stale_replies() {
@@ -84,30 +86,25 @@ std::optional<Reply> RobotLink::exchange(const robot::Command& command,
     deframer_.feed(protocol::ByteSpan(buf, n), frames);
     // Every frame of the read is accounted for; of several replies of the expected type the
     // newest (the last) answers this command and the earlier ones are stale.
-    std::optional<robot::DecodedReply> match;
-    int rssi = 0;
+    std::optional<Reply> match;
     for (const auto& frame : frames) {
       auto decoded = reply_of(frame);
       if (!decoded)
         continue;
-      if (robot::reply_code(decoded->reply) != *expect) {
+      if (robot::reply_code(decoded->payload.reply) != *expect) {
         ++stats_.unexpected_type;
         continue;
       }
       if (match)
         ++stats_.stale_replies;
       match = std::move(decoded);
-      rssi = last_rssi_dbm_;
     }
     if (match) {
-      Reply reply;
-      reply.payload = std::move(*match);
-      reply.rssi_dbm = rssi;
-      reply.received = std::chrono::steady_clock::now();
-      reply.rtt_ms = std::chrono::duration<double, std::milli>(reply.received - sent).count();
-      record_rtt(reply.rtt_ms);
+      match->received = std::chrono::steady_clock::now();
+      match->rtt_ms = std::chrono::duration<double, std::milli>(match->received - sent).count();
+      record_rtt(match->rtt_ms);
       ++stats_.replies_ok;
-      return reply;
+      return match;
     }
   }
   // The line went quiet mid-frame: give up on the partial frame so the next reply starts clean.

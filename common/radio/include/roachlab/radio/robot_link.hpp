@@ -85,9 +85,9 @@ class RobotLink {
   void record_rtt(double ms);
   // Reads and drops (counting them) the replies already waiting: called before each exchange.
   void drain_stale_replies();
-  // A frame's robot reply, or nullopt with the reason counted (not an RX packet, another
-  // address, undecodable).
-  std::optional<robot::DecodedReply> reply_of(const xbee::Frame& frame);
+  // A frame's robot reply (payload and RSSI), or nullopt with the reason counted (not an RX
+  // packet, another address, undecodable).
+  std::optional<Reply> reply_of(const xbee::Frame& frame);
 
   io::ByteStream& stream_;
   LinkConfig config_;
@@ -95,7 +95,6 @@ class RobotLink {
   LinkStats stats_;
   std::deque<double> rtts_;
   std::chrono::steady_clock::time_point last_write_{};
-  int last_rssi_dbm_ = 0;  // of the last frame reply_of() decoded
 };
 
 }  // namespace roachlab::radio
