@@ -38,6 +38,8 @@ RandomShootingMpc::RandomShootingMpc(std::unique_ptr<MotionModel> model,
     throw std::invalid_argument(settings_.fix_first_action
                                     ? "mpc: fix_first_action needs horizon >= 2"
                                     : "mpc: horizon must be >= 1");
+  if (!(settings_.heading_lookahead >= 0.0) || !std::isfinite(settings_.heading_lookahead))
+    throw std::invalid_argument("mpc: heading_lookahead must be finite and >= 0");
   check_bounds(settings_.left, "left");
   check_bounds(settings_.right, "right");
   if (model_->state_dim() != state::kStateDim || model_->action_dim() != state::kActionDim)

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <new>
 
@@ -93,6 +94,23 @@ TEST(PlanningMpc, TurnsTowardTheStraightPath) {
               task.weights.fp * out.cost_distance + task.weights.ff * out.cost_progress +
                   task.weights.fh * out.cost_heading,
               1e-9);
+}
+
+// The paper's H = 4: its heading term makes turning back towards the line not pay, so from
+// 0.3 m beside the path the MPC barely turns; the heading lookahead turns it back.
+TEST(PlanningMpc, HeadingLookaheadTurnsBackAtTheShortHorizon) {
+  rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  for (double y : {0.3, -0.3}) {
+    rp::MpcSettings ms;  // N 500, H 4
+    auto paper = unicycle_mpc(ms);
+    ms.heading_lookahead = 0.2;
+    auto pursuit = unicycle_mpc(ms);
+    const auto a = paper.act(input(task, pose_state(0.2, y, 0.0))).action;
+    const auto b = pursuit.act(input(task, pose_state(0.2, y, 0.0))).action;
+    const double sign = y > 0 ? 1.0 : -1.0;  // left of the path: turn right (left legs faster)
+    EXPECT_GT(sign * (b[0] - b[1]), 2.0) << y;
+    EXPECT_LT(sign * (a[0] - a[1]), 1.0) << y;
+  }
 }
 
 TEST(PlanningMpc, ClosedLoopFollowsStraightAndLeftPaths) {
@@ -227,6 +245,11 @@ TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   ms = {};
   ms.left = {5.0, 4.0};
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.heading_lookahead = -0.1;
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms.heading_lookahead = std::numeric_limits<double>::infinity();
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   EXPECT_THROW(rp::RandomShootingMpc(nullptr, {}), std::invalid_argument);
   auto mpc = unicycle_mpc();

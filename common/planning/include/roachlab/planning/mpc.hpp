@@ -50,7 +50,8 @@ class SplitMix64 {
 class RandomShootingMpc final : public Controller {
  public:
   // Throws std::invalid_argument for samples < 1, horizon < 1 (< 2 with fix_first_action),
-  // min > max or non-finite bounds, a null model, or a model whose dimensions are not 24 / 2.
+  // min > max or non-finite bounds, a negative or non-finite heading_lookahead, a null model, or a
+  // model whose dimensions are not 24 / 2.
   RandomShootingMpc(std::unique_ptr<MotionModel> model, const MpcSettings& settings = {});
 
   const char* name() const override { return "mpc"; }
