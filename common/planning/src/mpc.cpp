@@ -1,7 +1,9 @@
 #include "roachlab/planning/mpc.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -40,12 +42,17 @@ RandomShootingMpc::RandomShootingMpc(std::unique_ptr<MotionModel> model,
                                     : "mpc: horizon must be >= 1");
   if (!(settings_.heading_lookahead >= 0.0) || !std::isfinite(settings_.heading_lookahead))
     throw std::invalid_argument("mpc: heading_lookahead must be finite and >= 0");
+  if (!(settings_.time_budget_s >= 0.0) || !std::isfinite(settings_.time_budget_s))
+    throw std::invalid_argument("mpc: time_budget_s must be finite and >= 0");
+  if (settings_.budget_chunk < 1)
+    throw std::invalid_argument("mpc: budget_chunk must be >= 1");
   check_bounds(settings_.left, "left");
   check_bounds(settings_.right, "right");
   if (model_->state_dim() != state::kStateDim || model_->action_dim() != state::kActionDim)
     throw std::invalid_argument("mpc: the motion model must map 24 states and 2 actions");
   const Eigen::Index n = settings_.samples;
   const Eigen::Index sd = model_->state_dim();
+  chunk_ = settings_.time_budget_s > 0.0 ? std::min<Eigen::Index>(settings_.budget_chunk, n) : n;
   actions_.assign(static_cast<std::size_t>(settings_.horizon), Matrix(2, n));
   state_a_.resize(sd, n);
   state_b_.resize(sd, n);
@@ -55,7 +62,7 @@ RandomShootingMpc::RandomShootingMpc(std::unique_ptr<MotionModel> model,
   delta1_.resize(sd, 1);
   points_.resize(n, settings_.horizon);
   costs_.resize(n);
-  model_->reserve(n);
+  model_->reserve(chunk_);
 }
 
 void RandomShootingMpc::reset() {
@@ -89,45 +96,37 @@ void RandomShootingMpc::act(const ControlInput& in, ControlOutput& out) {
   model_->begin_step(in.conditioning);
   sample_actions(in.executing);
 
-  // Step 0 starts from the current state for every candidate.
+  // Step 0 starts from the current state for every candidate; with fix_first_action the first
+  // step is the same for all of them and is predicted once.
   for (int r = 0; r < state::kStateDim; ++r)
     state1_(r, 0) = static_cast<float>(in.state[static_cast<std::size_t>(r)]);
-  Matrix* cur = &state_a_;
-  Matrix* nxt = &state_b_;
-  auto record = [&](const Matrix& s, int h) {
-    points_.x.col(h) = s.row(state::kX).transpose();
-    points_.y.col(h) = s.row(state::kY).transpose();
-    points_.cos_yaw.col(h) = s.row(state::kCosYaw).transpose();
-    points_.sin_yaw.col(h) = s.row(state::kSinYaw).transpose();
-  };
   if (settings_.fix_first_action) {
-    // Same state and same action in every column: predict one column and broadcast it.
     action1_ = actions_[0].col(0);
     model_->predict(state1_, action1_, delta1_);
     state1_ += delta1_;
-    nxt->colwise() = state1_.col(0);
-  } else {
-    cur->colwise() = state1_.col(0);
-    model_->predict(*cur, actions_[0], delta_);
-    *nxt = *cur + delta_;
   }
-  record(*nxt, 0);
-  std::swap(cur, nxt);
-  for (int h = 1; h < horizon; ++h) {
-    model_->predict(*cur, actions_[static_cast<std::size_t>(h)], delta_);
-    *nxt = *cur + delta_;
-    record(*nxt, h);
-    std::swap(cur, nxt);
+  Eigen::Index rolled = 0;  // candidates [0, rolled) have their points
+  while (rolled < n) {
+    const Eigen::Index c0 = std::min(rolled, n - chunk_);  // the last chunk overlaps
+    roll_out(c0, chunk_);
+    rolled = c0 + chunk_;
+    if (settings_.time_budget_s > 0.0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
+            settings_.time_budget_s)
+      break;
   }
 
   score_candidates(path, in.segment, in.task->weights, points_, costs_,
                    settings_.heading_lookahead);
+  // Candidates the budget skipped hold the previous step's points: never choose them.
+  costs_.total.tail(n - rolled).setConstant(std::numeric_limits<double>::infinity());
   Eigen::Index best = 0;
-  for (Eigen::Index i = 1; i < n; ++i) {
+  for (Eigen::Index i = 1; i < rolled; ++i) {
     if (costs_.total[i] < costs_.total[best])
       best = i;
   }
   best_ = best;
+  out.candidates = static_cast<int>(rolled);
 
   const int sent = settings_.fix_first_action ? 1 : 0;
   out.action = {actions_[static_cast<std::size_t>(sent)](0, best),
@@ -148,6 +147,34 @@ void RandomShootingMpc::act(const ControlInput& in, ControlOutput& out) {
   out.predicted_segment = costs_.segment[best];
   out.planning_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void RandomShootingMpc::roll_out(Eigen::Index c0, Eigen::Index cols) {
+  auto cur = state_a_.middleCols(c0, cols);
+  auto nxt = state_b_.middleCols(c0, cols);
+  auto delta = delta_.middleCols(c0, cols);
+  auto record = [&](const auto& s, int h) {
+    points_.x.col(h).segment(c0, cols) = s.row(state::kX).transpose();
+    points_.y.col(h).segment(c0, cols) = s.row(state::kY).transpose();
+    points_.cos_yaw.col(h).segment(c0, cols) = s.row(state::kCosYaw).transpose();
+    points_.sin_yaw.col(h).segment(c0, cols) = s.row(state::kSinYaw).transpose();
+  };
+  // Step 0 into `cur`, then ping-pong: even steps end in `cur`'s buffer, odd ones in `nxt`'s.
+  if (settings_.fix_first_action) {
+    cur.colwise() = state1_.col(0);
+  } else {
+    nxt.colwise() = state1_.col(0);
+    model_->predict(nxt, actions_[0].middleCols(c0, cols), delta);
+    cur = nxt + delta;
+  }
+  record(cur, 0);
+  for (int h = 1; h < settings_.horizon; ++h) {
+    auto& from = (h % 2 == 1) ? cur : nxt;
+    auto& to = (h % 2 == 1) ? nxt : cur;
+    model_->predict(from, actions_[static_cast<std::size_t>(h)].middleCols(c0, cols), delta);
+    to = from + delta;
+    record(to, h);
+  }
 }
 
 double RandomShootingMpc::model_flops_per_step() const {

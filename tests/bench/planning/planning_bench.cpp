@@ -2,6 +2,10 @@
 // OpenMP chunking is set to 1 thread and Eigen is single-threaded (EIGEN_DONT_PARALLELIZE).
 //   BM_PlanStep/N/folded/fix_first   one RandomShootingMpc::act with the default image-
 //                                    conditioned model (paper Fig. 3 sizes), H = 5
+//   BM_PlanStepChunked/model/chunk   N = 500 rolled out in chunks of `chunk` candidates (the
+//                                    time budget's mode, budget never reached; 0 = one batch):
+//                                    model 0 = image-conditioned, folded, H = 5, fix_first;
+//                                    model 1 = plain 2 x 500 (roachlab train's default), H = 4
 //   BM_Sgemm/n                       Eigen float GEMM n x n x n: the core's practical peak
 //   BM_CostOnly/N                    the critic alone (score_candidates), H = 5
 // Counters: model_flop (model FLOPs per step), GFLOPs (model FLOPs / time).
@@ -62,6 +66,45 @@ void BM_PlanStep(benchmark::State& st) {
       benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+const learning::PlainModel& plain_model() {
+  static const learning::PlainModel m{learning::PlainModelSettings{}};
+  return m;
+}
+
+void BM_PlanStepChunked(benchmark::State& st) {
+  const bool plain = st.range(0) != 0;
+  const int chunk = static_cast<int>(st.range(1));
+  planning::LearnedModelOptions mo;
+  mo.threads = 1;
+  planning::MpcSettings ms;
+  ms.samples = 500;
+  ms.horizon = plain ? 4 : 5;
+  ms.fix_first_action = !plain;
+  if (chunk > 0) {
+    ms.time_budget_s = 10.0;  // never reached: the cost of chunking alone
+    ms.budget_chunk = chunk;
+  }
+  const learning::DynamicsModel& model =
+      plain ? static_cast<const learning::DynamicsModel&>(plain_model()) : image_model();
+  planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(model, mo), ms);
+  const planning::Task task = planning::make_task(planning::PathKind::kZigzag);
+  planning::ControlInput in;
+  in.state = start_state();
+  in.task = &task;
+  in.executing = {5.0, 5.0};
+  if (!plain)
+    in.conditioning = learning::Vector::Constant(6, 0.5f);
+  planning::ControlOutput out;
+  mpc.act(in, out);
+  for (auto _ : st) {
+    mpc.act(in, out);
+    benchmark::DoNotOptimize(out.action);
+  }
+  const double flop = mpc.model_flops_per_step();
+  st.counters["GFLOPs"] =
+      benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_Sgemm(benchmark::State& st) {
   const Eigen::Index n = st.range(0);
   Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n);
@@ -108,6 +151,16 @@ BENCHMARK(BM_PlanStep)
     ->Args({5000, 0, 1})
     ->Args({10000, 1, 1})
     ->Args({10000, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_PlanStepChunked)
+    ->ArgNames({"plain", "chunk"})
+    ->Args({0, 0})
+    ->Args({0, 100})
+    ->Args({0, 50})
+    ->Args({1, 0})
+    ->Args({1, 100})
+    ->Args({1, 50})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Sgemm)->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();

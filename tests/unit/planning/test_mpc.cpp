@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <memory>
 #include <new>
+#include <thread>
 
 #include "roachlab/learning/model.hpp"
 #include "roachlab/planning/mpc.hpp"
@@ -233,6 +235,100 @@ TEST(PlanningMpc, NoOperatorNewInTheHotLoop) {
   for (int k = 0; k < 5; ++k)
     mpc.act(in, out);
   EXPECT_EQ(g_news.load() - before, 0);
+  // With a time budget (chunked rollouts) too.
+  ms.time_budget_s = 1.0;
+  ms.budget_chunk = 64;
+  auto chunked = unicycle_mpc(ms);
+  chunked.act(in, out);
+  const long before_chunked = g_news.load();
+  for (int k = 0; k < 5; ++k)
+    chunked.act(in, out);
+  EXPECT_EQ(g_news.load() - before_chunked, 0);
+}
+
+// A budget that is never reached rolls the candidates out chunk by chunk (the last chunk
+// overlapping the one before) and chooses exactly what one batch of N chooses.
+TEST(PlanningMpc, ChunkedRolloutsChooseWhatOneBatchChooses) {
+  for (const bool fix : {false, true}) {
+    rp::MpcSettings ms;
+    ms.horizon = 5;
+    ms.fix_first_action = fix;
+    ms.seed = 3;
+    rp::MpcSettings chunked = ms;
+    chunked.time_budget_s = 1000.0;
+    chunked.budget_chunk = 64;  // 500 = 7 x 64 + an overlapping 64
+    auto a = unicycle_mpc(ms);
+    UnicycleModel* model = nullptr;
+    auto b = unicycle_mpc(chunked, &model);
+    const rp::Task task = rp::make_task(rp::PathKind::kLeft);
+    auto in = input(task, pose_state(0.3, -0.1, 0.4));
+    in.executing = {4.0, 6.0};
+    for (int k = 0; k < 3; ++k) {
+      const auto oa = a.act(in);
+      const auto ob = b.act(in);
+      EXPECT_EQ(ob.candidates, 500);
+      EXPECT_EQ(oa.candidates, 500);
+      EXPECT_EQ(oa.action, ob.action);
+      EXPECT_EQ(oa.sequence, ob.sequence);
+      EXPECT_DOUBLE_EQ(oa.cost, ob.cost);
+      EXPECT_TRUE((a.candidate_costs().total == b.candidate_costs().total).all()) << fix;
+      EXPECT_TRUE((a.rollout_points().y.array() == b.rollout_points().y.array()).all());
+    }
+    // Every model call but the shared first step is one chunk of 64 columns.
+    const Eigen::Index per_step = (fix ? 1 : 0) + 8 * 64 * (fix ? 4 : 5);
+    EXPECT_EQ(model->columns, 3 * per_step);
+  }
+}
+
+namespace {
+
+// The unicycle, slowed down: each predict() sleeps (a machine that stalls the planner).
+class SlowUnicycle final : public rp::MotionModel {
+ public:
+  explicit SlowUnicycle(std::chrono::microseconds per_call) : per_call_(per_call) {}
+  void reserve(Eigen::Index n) override { inner_.reserve(n); }
+  void begin_step(const rp::ConstMatrixRef& c) override { inner_.begin_step(c); }
+  void predict(const rp::ConstMatrixRef& s, const rp::ConstMatrixRef& a,
+               rp::MatrixRef delta) override {
+    std::this_thread::sleep_for(per_call_);
+    inner_.predict(s, a, delta);
+  }
+  UnicycleModel inner_;
+
+ private:
+  std::chrono::microseconds per_call_;
+};
+
+}  // namespace
+
+// A step whose rollouts run past the budget stops after the chunk that crossed it and chooses
+// the best of the candidates it rolled out; with time to spare it rolls out all N.
+TEST(PlanningMpc, TimeBudgetCutsASlowStepShort) {
+  rp::MpcSettings ms;
+  ms.horizon = 4;
+  ms.time_budget_s = 0.003;
+  ms.budget_chunk = 50;
+  auto slow = std::make_unique<SlowUnicycle>(std::chrono::milliseconds(1));
+  SlowUnicycle* raw = slow.get();
+  rp::RandomShootingMpc mpc(std::move(slow), ms);
+  const rp::Task task = rp::make_task(rp::PathKind::kStraight);
+  const auto in = input(task, pose_state(0.2, 0.3, 0.0));
+  const auto out = mpc.act(in);
+  // One chunk is 4 calls of >= 1 ms each, past the 3 ms budget: only the first 50 candidates.
+  EXPECT_EQ(out.candidates, 50);
+  EXPECT_EQ(raw->inner_.columns, 4 * 50);
+  EXPECT_LT(mpc.best_candidate(), 50);
+  const auto& c = mpc.candidate_costs();
+  EXPECT_DOUBLE_EQ(out.cost, c.total.head(50).minCoeff());
+  EXPECT_TRUE(std::isinf(c.total.tail(450).minCoeff()));  // never chosen
+  EXPECT_EQ(out.action[0], mpc.candidate_actions(0)(0, mpc.best_candidate()));
+  // Even cut short it still turns right, towards the line.
+  EXPECT_GT(out.action[0] - out.action[1], 0.0);
+
+  // The same model with a budget of 10 s: all 500.
+  ms.time_budget_s = 10.0;
+  rp::RandomShootingMpc patient(std::make_unique<SlowUnicycle>(std::chrono::microseconds(100)), ms);
+  EXPECT_EQ(patient.act(in).candidates, 500);
 }
 
 TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
@@ -250,6 +346,14 @@ TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
   ms.heading_lookahead = -0.1;
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   ms.heading_lookahead = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.time_budget_s = -0.001;
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms.time_budget_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.budget_chunk = 0;
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   EXPECT_THROW(rp::RandomShootingMpc(nullptr, {}), std::invalid_argument);
   auto mpc = unicycle_mpc();

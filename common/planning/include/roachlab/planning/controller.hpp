@@ -55,6 +55,7 @@ struct ControlOutput {
   double cost_progress = 0.0;
   double cost_heading = 0.0;
   int predicted_segment = 0;      // segment after the last predicted point
+  int candidates = 0;             // candidates rolled out (< N when the time budget cut the step)
   double planning_seconds = 0.0;  // time spent in act() (reporting only)
 };
 

@@ -9,6 +9,14 @@
 // action being executed (ControlInput::executing) and the second action of the best sequence is
 // sent; the first rollout step is then the same for every candidate and is predicted once.
 //
+// Time budget (anytime planning): with time_budget_s > 0 the candidates are rolled out in chunks
+// of budget_chunk columns (all H steps of a chunk, then the next chunk); once a chunk ends past the
+// budget (measured from the start of act()) the remaining candidates are skipped and the best of
+// those rolled out wins (ControlOutput::candidates). The candidates are i.i.d., so a prefix is an
+// unbiased smaller sample: a step the machine slows down plans with fewer samples instead of
+// sending its command late. The last chunk overlaps the one before, so every chunk has the same
+// width. time_budget_s = 0 rolls all N out as one batch.
+//
 // Everything the hot loop touches is allocated in the constructor: act() allocates nothing in
 // our code (ControlOutput's vectors keep their size when `out` is reused; Eigen's GEMM inside
 // the model may use its own packing buffers, see docs/learning.md).
@@ -33,6 +41,9 @@ struct MpcSettings {
   std::uint64_t seed = 1;  // sampling generator seed (reset() restarts it)
   // [m] score_candidates' heading_lookahead (0: the paper's heading term).
   double heading_lookahead = 0.0;
+  // [s] planning time after which no further chunk starts (0: no budget, one batch of N).
+  double time_budget_s = 0.0;
+  int budget_chunk = 100;  // candidates per chunk when time_budget_s > 0
 };
 
 // Small portable generator (SplitMix64): the same samples on every platform and library.
@@ -50,8 +61,8 @@ class SplitMix64 {
 class RandomShootingMpc final : public Controller {
  public:
   // Throws std::invalid_argument for samples < 1, horizon < 1 (< 2 with fix_first_action),
-  // min > max or non-finite bounds, a negative or non-finite heading_lookahead, a null model, or a
-  // model whose dimensions are not 24 / 2.
+  // min > max or non-finite bounds, a negative or non-finite heading_lookahead or time_budget_s,
+  // budget_chunk < 1, a null model, or a model whose dimensions are not 24 / 2.
   RandomShootingMpc(std::unique_ptr<MotionModel> model, const MpcSettings& settings = {});
 
   const char* name() const override { return "mpc"; }
@@ -73,6 +84,8 @@ class RandomShootingMpc final : public Controller {
 
  private:
   void sample_actions(const state::Action& executing);
+  // Rolls candidates [c0, c0 + cols) through all H steps into points_.
+  void roll_out(Eigen::Index c0, Eigen::Index cols);
 
   std::unique_ptr<MotionModel> model_;
   MpcSettings settings_;
@@ -84,6 +97,7 @@ class RandomShootingMpc final : public Controller {
   RolloutPoints points_;
   CandidateCosts costs_;
   Eigen::Index best_ = 0;
+  Eigen::Index chunk_ = 0;  // columns per model call (N without a budget)
 };
 
 }  // namespace roachlab::planning
