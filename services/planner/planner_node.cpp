@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +64,7 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path,
               " (N=", config_.mpc.samples, ", H=", config_.mpc.horizon,
               config_.mpc.fix_first_action ? ", first action fixed)" : ")");
+    warm_up();
   } else if (config_.mode == "diff") {
     controller_ = std::make_unique<planning::DifferentialDrive>(config_.diff);
   } else if (config_.mode == "explore") {
@@ -99,6 +101,46 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
         if (s.robot_id() == config_.robot_id)
           inputs_.path = s;
       });
+}
+
+void PlannerNode::warm_up() {
+  // A few planning steps before the loop starts: the first steps of a fresh process are slow
+  // (page faults, cold caches, Eigen's packing buffers) and would otherwise be the loop's first
+  // commands. Their median says whether the time budget fits N.
+  state::State s{};
+  s[state::kCosRoll] = s[state::kCosPitch] = s[state::kCosYaw] = 1.0;
+  s[state::kCosCrankL] = s[state::kCosCrankR] = 1.0;
+  s[state::kVbat] = 3.9;
+  const planning::Task task = planning::make_task(planning::PathKind::kStraight);
+  planning::ControlInput in;
+  in.state = s;
+  in.task = &task;
+  if (conditioning_dim_ > 0) {
+    in.conditioning = learning::Vector::Zero(conditioning_dim_);
+    in.conditioning(conditioning_dim_ - 1) = 1.0F;
+  }
+  std::vector<double> times;
+  std::vector<int> candidates;
+  planning::ControlOutput out;
+  for (int k = 0; k < 7; ++k) {
+    controller_->act(in, out);
+    times.push_back(out.planning_seconds);
+    candidates.push_back(out.candidates);
+  }
+  controller_->reset();  // the run's samples start from the seed
+  std::sort(times.begin(), times.end());
+  std::sort(candidates.begin(), candidates.end());
+  const double median_ms = times[times.size() / 2] * 1e3;
+  const int median_candidates = candidates[candidates.size() / 2];
+  log::info("planning step ", median_ms, " ms (median of ", times.size(), " warm-up steps), ",
+            median_candidates, " of ", config_.mpc.samples, " candidates; time budget ",
+            config_.mpc.time_budget_s * 1e3, " ms");
+  if (median_candidates < config_.mpc.samples)
+    log::warn("the ", config_.mpc.time_budget_s * 1e3,
+              " ms planning budget cuts most steps to about ", median_candidates, " of ",
+              config_.mpc.samples,
+              " candidates on this machine: lower --samples, or raise --planning-budget-ms (the "
+              "gap between commands is 1/rate plus up to the budget; docs/planner.md)");
 }
 
 bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pose2& start) {
@@ -208,6 +250,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
     c.heading(static_cast<float>(out->cost_heading));
     s.predicted_cost(c);
     s.planning_time_s(static_cast<float>(out->planning_seconds));
+    s.candidates(static_cast<std::uint32_t>(out->candidates));
   }
   s.path_segment(tracker_ ? static_cast<std::uint32_t>(tracker_->segment()) : 0u);
   s.pose_age_s(static_cast<float>(pose_age));
@@ -360,6 +403,8 @@ void PlannerNode::step(std::int64_t step_index) {
   publish_status(&out, true, "", pose_age, tele_age, feat_age);
   ++status_.counter("planning_steps");
   status_.set("planning_us_last", static_cast<std::uint64_t>(out.planning_seconds * 1e6));
+  if (config_.mode == "mpc" && out.candidates < config_.mpc.samples)
+    ++status_.counter("budget_cut_steps");
 }
 
 void PlannerNode::run() {

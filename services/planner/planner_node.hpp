@@ -57,6 +57,7 @@ class PlannerNode {
     std::optional<roach::TerrainFeatures> features;
     std::optional<roach::PathSpec> path;
   };
+  void warm_up();
   void step(std::int64_t step_index);
   void send(const state::Action& action, bool stop, const std::string& reason,
             std::int64_t input_time_ns = 0);

@@ -69,19 +69,32 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   // Gaps between consecutive planning steps (PlannerStatus is written right after the command):
   // a command-deadline miss is a gap over 120 ms; report the three largest and where they were.
   const auto steps = planner_status.samples();
-  std::vector<std::pair<double, std::uint32_t>> gaps;
+  std::vector<std::pair<double, std::size_t>> gaps;
   for (std::size_t i = 1; i < steps.size(); ++i)
-    gaps.emplace_back((steps[i].stamp_ns() - steps[i - 1].stamp_ns()) * 1e-6, steps[i].step());
+    gaps.emplace_back((steps[i].stamp_ns() - steps[i - 1].stamp_ns()) * 1e-6, i);
   std::sort(gaps.rbegin(), gaps.rend());
-  for (std::size_t i = 0; i < std::min<std::size_t>(3, gaps.size()); ++i)
-    std::printf("gap %.1f ms before step %u (of %zu)\n", gaps[i].first, gaps[i].second,
-                steps.size());
+  for (std::size_t g = 0; g < std::min<std::size_t>(3, gaps.size()); ++g) {
+    const auto& cur = steps[gaps[g].second];
+    const auto& prev = steps[gaps[g].second - 1];
+    std::printf(
+        "gap %.1f ms before step %u (of %zu): planning %.1f ms (%u candidates), the step "
+        "before %.1f ms\n",
+        gaps[g].first, cur.step(), steps.size(), cur.planning_time_s() * 1e3, cur.candidates(),
+        prev.planning_time_s() * 1e3);
+  }
+  std::size_t cut = 0;
+  std::uint32_t fewest = 500;
   for (const auto& st : steps) {
     if (!st.active())
       continue;
     ++active;
     planning_max = std::max(planning_max, static_cast<double>(st.planning_time_s()));
+    if (st.candidates() < 500)
+      ++cut;
+    fewest = std::min(fewest, st.candidates());
   }
+  std::printf("time budget: %zu of %zu steps cut short, fewest candidates %u of 500\n", cut, active,
+              fewest);
   std::printf(
       "60 s over DDS: %zu planning steps, planning time max %.1f ms; planner offered "
       "deadline misses %llu; gateway: loop latency p50 %.1f ms p99 %.1f ms over %llu "
@@ -93,6 +106,9 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
       static_cast<unsigned long long>(counter_of(gw, "loop_latency_samples")),
       static_cast<unsigned long long>(counter_of(gw, "failsafe_entries")));
   EXPECT_GT(active, 550u);  // ~10 Hz for 60 s
+  // The budget is for the rare stalled step: on a machine with room, nearly every step plans
+  // with all 500 candidates.
+  EXPECT_LE(cut, active / 20);
   EXPECT_EQ(counter_of(pl, "offered_deadline_misses"), 0u);
   EXPECT_EQ(counter_of(gw, "failsafe_entries"), 1u);  // only the one before the planner started
   EXPECT_LT(counter_of(gw, "loop_latency_us_p99"), 100000u);

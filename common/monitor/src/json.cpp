@@ -289,6 +289,7 @@ std::string to_json(const roach::PlannerStatus& v, const JsonOptions&) {
                                  .done())
       .num("path_segment", v.path_segment())
       .num("planning_time_s", v.planning_time_s())
+      .num("candidates", v.candidates())
       .num("pose_age_s", v.pose_age_s())
       .num("telemetry_age_s", v.telemetry_age_s())
       .num("features_age_s", v.features_age_s())

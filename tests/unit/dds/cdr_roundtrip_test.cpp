@@ -198,6 +198,7 @@ TEST(CdrRoundTrip, PlannerStatus) {
   s.predicted_cost(c);
   s.path_segment(2);
   s.planning_time_s(0.0025f);
+  s.candidates(400);
   s.pose_age_s(0.006f);
   s.telemetry_age_s(0.04f);
   s.features_age_s(-1.f);
