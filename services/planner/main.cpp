@@ -10,11 +10,12 @@ int main(int argc, char** argv) {
   roachlab::plannersvc::PlannerConfig cfg;
   auto& cli = app.cli();
   double arena = 4.0;
-  // The command deadline is 120 ms: the 100 ms period plus 20 ms of jitter (docs/topics.md). Two
-  // commands are 1/rate plus the difference of two steps' planning times apart; a 12 ms budget
-  // plus one chunk (~2 ms for N = 500's chunks of 100, a few ms more on a stalled core) stays
-  // inside the 20 ms.
+  // The command deadline is 120 ms: the 100 ms period plus 20 ms of jitter (docs/topics.md).
+  // Commands are released 15 ms after their tick, so they are evenly spaced as long as a step is
+  // planned within 15 ms; the 12 ms budget plus one chunk (~2 ms for N = 500's chunks of 100)
+  // fits, and a step stalled by up to 35 ms is still inside the deadline (docs/planner.md).
   double budget_ms = 12.0;
+  double release_ms = 15.0;
   cli.add_option("--mode", cfg.mode, "mpc, diff (differential drive), explore or stop")
       ->check(CLI::IsMember({"mpc", "diff", "explore", "stop"}))
       ->capture_default_str();
@@ -54,6 +55,12 @@ int main(int argc, char** argv) {
                  "(segment direction), 0.2 corrects sideways offsets (docs/planner.md)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  cli.add_option("--release-ms", release_ms,
+                 "Send each planned command this long after its tick, or when planned if later "
+                 "(fixed input-to-command delay, evenly spaced commands, stops too; 0: as soon as "
+                 "planned)")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
   cli.add_option("--planning-budget-ms", budget_ms,
                  "MPC time budget per step [ms]: no further chunk of candidates starts after it, "
                  "so a step the machine slows down plans with fewer candidates instead of sending "
@@ -75,6 +82,7 @@ int main(int argc, char** argv) {
   return app.run([&] {
     cfg.arena = {-arena, arena, -arena, arena};
     cfg.mpc.time_budget_s = budget_ms * 1e-3;
+    cfg.release_s = release_ms * 1e-3;
     cfg.mpc.right = cfg.mpc.left;
     cfg.diff.left = cfg.diff.right = cfg.mpc.left;
     cfg.explore.left = cfg.explore.right = cfg.mpc.left;

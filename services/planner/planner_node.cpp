@@ -41,6 +41,8 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     : app_(app),
       config_(std::move(config)),
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())) {
+  if (!(config_.release_s >= 0.0) || config_.release_s >= 1.0 / config_.rate_hz)
+    throw std::invalid_argument("--release-ms must be >= 0 and shorter than the period (1/rate)");
   if (config_.mode == "mpc") {
     if (config_.model_path.empty()) {
       throw std::invalid_argument("--mode mpc needs --model <file> (train one: docs/learning.md)");
@@ -197,6 +199,11 @@ void PlannerNode::report_executed_cost(const char* why) {
 
 void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason,
                        std::int64_t input_time_ns) {
+  // Every command of a step (planned or stop) leaves at the step's release time: evenly spaced
+  // commands. A stop waits at most release_s too, which is small against the 200 ms pose-age
+  // limit and the commands' expiry. A shutdown cuts the wait short.
+  if (Clock::now() < release_at_)
+    app_.sleep_until(release_at_);
   roach::MotorCommand c;
   c.robot_id(config_.robot_id);
   c.sequence_number(sequence_++);
@@ -260,7 +267,9 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
   status_writer_->write(s);
 }
 
-void PlannerNode::step(std::int64_t step_index) {
+void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
+  release_at_ = tick + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(config_.release_s));
   Inputs in;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -415,7 +424,7 @@ void PlannerNode::run() {
   auto last_status = Clock::now();
   std::int64_t k = 0;
   while (!app_.stop_requested()) {
-    step(k++);
+    step(k++, next);
     if (Clock::now() - last_status > std::chrono::seconds(1)) {
       // Stopped for safety (stale or invalid inputs, off the arena) is DEGRADED; stopped because
       // the path is done or no path was given is normal operation.
@@ -431,7 +440,9 @@ void PlannerNode::run() {
     if (!app_.sleep_until(next))
       break;
   }
+  release_at_ = Clock::now();
   send({0.0, 0.0}, true, "planner shutting down");
+  status_.set("offered_deadline_misses", command_writer_->counters().deadline_missed.load());
   status_.set_state(roach::SERVICE_STOPPING);
 }
 

@@ -7,6 +7,7 @@
 // runs one planning step per period and is the only writer of commands.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,6 +34,10 @@ struct PlannerConfig {
   std::int32_t body_id = -1;  // mocap rigid body of the robot (-1: the first one seen)
   double rate_hz = 10.0;
   double expiry_s = 0.2;  // each command's expiry after issue
+  // [s] a planned command is sent this long after its tick (or when planned, if later): a fixed
+  // input-to-command delay and evenly spaced commands whatever the step's planning time (0: send
+  // as soon as planned). Stops keep the same spacing.
+  double release_s = 0.015;
   double max_pose_age_s = 0.2;
   double max_telemetry_age_s = 0.35;
   double max_features_age_s = 0.3;
@@ -58,7 +63,7 @@ class PlannerNode {
     std::optional<roach::PathSpec> path;
   };
   void warm_up();
-  void step(std::int64_t step_index);
+  void step(std::int64_t step_index, std::chrono::steady_clock::time_point tick);
   void send(const state::Action& action, bool stop, const std::string& reason,
             std::int64_t input_time_ns = 0);
   void publish_status(const planning::ControlOutput* out, bool active, const std::string& reason,
@@ -88,6 +93,7 @@ class PlannerNode {
   bool have_path_revision_ = false;
   learning::Vector last_features_;
   state::Action executing_{0.0, 0.0};
+  std::chrono::steady_clock::time_point release_at_{};  // this step's commands leave then
   std::uint32_t sequence_ = 0;
   std::uint32_t robot_time_wraps_ = 0;
   std::uint32_t last_robot_time_ = 0;

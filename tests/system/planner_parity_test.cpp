@@ -2,11 +2,12 @@
 // once over DDS as separate processes (sim, radio_gateway, mocap, planner). The paper's cost of
 // the executed path must agree within 20% (mean over the runs) on the straight and the left path
 // on carpet. The lockstep runs model the live system's command latency (RunSettings::
-// command_delay, 20 ms: mocap frame -> command bytes p50 ~12 ms plus the pose's mean age at
-// 120 Hz). Both sides use the MPC's pure-pursuit heading reference (heading_lookahead 0.2 m):
-// with the paper's heading term single runs vary too much (coefficient of variation up to 0.65
-// on the left path) for 20% to be resolvable in a test's time (docs/planner.md). The test
-// prints the ratio's standard error. Label `long` (~8 min with 16 runs per path):
+// command_delay, 25 ms: the planner releases each command 15 ms after its tick, and mocap
+// frame -> command bytes at the radio is ~24 ms p50 over DDS). Both sides use the MPC's
+// pure-pursuit heading reference (heading_lookahead 0.2 m): with the paper's heading term single
+// runs vary too much (coefficient of variation up to 0.65 on the left path) for 20% to be
+// resolvable in a test's time (docs/planner.md). The test prints the ratio's standard error. Label
+// `long` (~8 min with 16 runs per path):
 //   ctest --test-dir build -L long -R PlannerParity
 // Env: ROACHLAB_PARITY_RUNS, ROACHLAB_PARITY_FIRST_SEED, ROACHLAB_PARITY_DUMP (per-run traces).
 #include <gtest/gtest.h>
@@ -69,8 +70,8 @@ std::FILE* open_dump(const fs::path& dir, const std::string& name, const char* h
     std::fputs(header, f);
   return f;
 }
-constexpr double kLiveDelay = 0.02;  // [s]
-constexpr double kLookahead = 0.2;   // [m] MpcSettings::heading_lookahead on both sides
+constexpr double kLiveDelay = 0.025;  // [s]
+constexpr double kLookahead = 0.2;    // [m] MpcSettings::heading_lookahead on both sides
 
 struct PathCase {
   const char* name;

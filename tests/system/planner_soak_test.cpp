@@ -59,8 +59,14 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   std::this_thread::sleep_for(61s);
   const auto all = statuses.samples();
   const auto gw = roachlab::test::latest_status(all, "radio_gateway");
-  const auto pl = roachlab::test::latest_status(all, "planner");
-  for (ChildProcess* c : {&planner, &mocap, &gateway, &sim}) {
+  // The planner's deadline counter from its final status (sent at exit, after the last step):
+  // the periodic status is up to a second old.
+  planner.kill(SIGTERM);
+  EXPECT_EQ(planner.wait(5s), 0);
+  std::this_thread::sleep_for(200ms);
+  const auto pl = roachlab::test::latest_status(statuses.samples(), "planner");
+  EXPECT_EQ(pl.state(), roach::SERVICE_STOPPING);
+  for (ChildProcess* c : {&mocap, &gateway, &sim}) {
     c->kill(SIGTERM);
     EXPECT_EQ(c->wait(5s), 0);
   }
