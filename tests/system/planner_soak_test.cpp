@@ -103,10 +103,11 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
               fewest);
   std::printf(
       "60 s over DDS: %zu planning steps, planning time max %.1f ms; planner offered "
-      "deadline misses %llu; gateway: loop latency p50 %.1f ms p99 %.1f ms over %llu "
-      "commands, %llu failsafe entries\n",
+      "deadline misses %llu; gateway: requested deadline misses %llu, loop latency p50 %.1f ms "
+      "p99 %.1f ms over %llu commands, %llu failsafe entries\n",
       active, planning_max * 1e3,
       static_cast<unsigned long long>(counter_of(pl, "offered_deadline_misses")),
+      static_cast<unsigned long long>(counter_of(gw, "command_deadline_misses")),
       counter_of(gw, "loop_latency_us_p50") / 1000.0,
       counter_of(gw, "loop_latency_us_p99") / 1000.0,
       static_cast<unsigned long long>(counter_of(gw, "loop_latency_samples")),
@@ -116,6 +117,9 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   // with all 500 candidates.
   EXPECT_LE(cut, active / 20);
   EXPECT_EQ(counter_of(pl, "offered_deadline_misses"), 0u);
+  // The receiving side too (its status of up to a second before the end: the gateway's final
+  // status would count the misses after the planner was stopped).
+  EXPECT_EQ(counter_of(gw, "command_deadline_misses"), 0u);
   EXPECT_EQ(counter_of(gw, "failsafe_entries"), 1u);  // only the one before the planner started
   EXPECT_LT(counter_of(gw, "loop_latency_us_p99"), 100000u);
   std::filesystem::remove_all(dir);
