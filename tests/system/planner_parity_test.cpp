@@ -3,7 +3,7 @@
 // the executed path must agree within 20% (mean over the runs) on the straight and the left path
 // on carpet. The lockstep runs model the live system's command latency (RunSettings::
 // command_delay, 25 ms: the planner releases each command 15 ms after its tick, and mocap
-// frame -> command bytes at the radio is ~24 ms p50 over DDS). Both sides use the MPC's
+// frame -> command bytes at the radio is 17-24 ms p50 over DDS). Both sides use the MPC's
 // pure-pursuit heading reference (heading_lookahead 0.2 m): with the paper's heading term single
 // runs vary too much (coefficient of variation up to 0.65 on the left path) for 20% to be
 // resolvable in a test's time (docs/planner.md). The test prints the ratio's standard error. Label
