@@ -43,6 +43,9 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())) {
   if (!(config_.release_s >= 0.0) || config_.release_s >= 1.0 / config_.rate_hz)
     throw std::invalid_argument("--release-ms must be >= 0 and shorter than the period (1/rate)");
+  // The loop's timing counters are reported from the start, 0 until something happens.
+  for (const char* name : {"skipped_ticks", "stale_commands_dropped", "budget_cut_steps"})
+    status_.set(name, 0);
   if (config_.mode == "mpc") {
     if (config_.model_path.empty()) {
       throw std::invalid_argument("--mode mpc needs --model <file> (train one: docs/learning.md)");
@@ -141,8 +144,8 @@ void PlannerNode::warm_up() {
     log::warn("the ", config_.mpc.time_budget_s * 1e3,
               " ms planning budget cuts most steps to about ", median_candidates, " of ",
               config_.mpc.samples,
-              " candidates on this machine: lower --samples, or raise --planning-budget-ms (the "
-              "gap between commands is 1/rate plus up to the budget; docs/planner.md)");
+              " candidates on this machine: lower --samples, or raise --planning-budget-ms (keep "
+              "it under --release-ms, or steps send late; docs/planner.md)");
 }
 
 bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pose2& start) {
@@ -204,6 +207,12 @@ void PlannerNode::send(const state::Action& action, bool stop, const std::string
   // limit and the commands' expiry. A shutdown cuts the wait short.
   if (Clock::now() < release_at_)
     app_.sleep_until(release_at_);
+  if (!stop && input_time_ns > 0 && age_s(input_time_ns, wall_now_ns()) > config_.max_pose_age_s) {
+    // Planned from a pose that is too old by now (the process stalled after reading it): never
+    // send a stale plan; the next step plans from fresh inputs.
+    ++status_.counter("stale_commands_dropped");
+    return;
+  }
   roach::MotorCommand c;
   c.robot_id(config_.robot_id);
   c.sequence_number(sequence_++);
@@ -437,7 +446,23 @@ void PlannerNode::run() {
       last_status = Clock::now();
     }
     next += period;
-    if (!app_.sleep_until(next))
+    bool stopping = false;
+    for (;;) {
+      if (!app_.sleep_until(next)) {
+        stopping = true;
+        break;
+      }
+      // Late by more than half a period (a step overran, or the process was frozen): skip to
+      // the first tick ahead instead of planning the missed ones back to back, so commands stay
+      // on the grid.
+      const auto late = Clock::now() - next;
+      if (late <= period / 2)
+        break;
+      const auto behind = late / period + 1;
+      next += behind * period;
+      status_.counter("skipped_ticks") += static_cast<std::uint64_t>(behind);
+    }
+    if (stopping)
       break;
   }
   release_at_ = Clock::now();

@@ -1,11 +1,13 @@
 // The whole control loop over DDS as separate processes: sim, radio_gateway, mocap and the
 // planner (differential-drive mode, straight path) on one loopback domain. The planner commands
-// at 10 Hz with expiries, the robot walks along the path, and the planner stops it and says why
-// when the mocap goes away.
+// at 10 Hz with expiries, evenly spaced (also after the planner process was frozen for longer
+// than a period), the robot walks along the path, and the planner stops it and says why when the
+// mocap goes away.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -23,9 +25,11 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
   roachlab::test::Collector<roach::MotorCommand> commands;
   roachlab::test::Collector<roach::PlannerStatus> status;
   roachlab::test::Collector<roach::SimGroundTruth> truth;
+  roachlab::test::Collector<roach::ServiceStatus> services;
   auto c = participant.create_reader(roachlab::dds::topics::kMotorCommand, commands.callback());
   auto s = participant.create_reader(roachlab::dds::topics::kPlannerStatus, status.callback());
   auto g = participant.create_reader(roachlab::dds::topics::kSimGroundTruth, truth.callback());
+  auto v = participant.create_reader(roachlab::dds::topics::kServiceStatus, services.callback());
 
   const std::string port = std::to_string(20000 + (getpid() + 7) % 20000);
   const std::string link = "/tmp/roachlab_loop_test_" + std::to_string(getpid()) + "/radio0";
@@ -42,6 +46,12 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
   ChildProcess planner(with({PLANNER_PATH, "--mode", "diff", "--path", "straight"}));
   std::this_thread::sleep_for(6s);
   const auto during = truth.samples();
+  // Freeze the planner for 450 ms (4 ticks pass): it must plan once for the newest tick, not
+  // catch up with a burst of back-to-back commands.
+  planner.kill(SIGSTOP);
+  std::this_thread::sleep_for(450ms);
+  planner.kill(SIGCONT);
+  std::this_thread::sleep_for(1s);
   // Take the mocap away: the planner must stop the robot and report the stale pose.
   mocap.kill(SIGKILL);
   std::this_thread::sleep_for(1500ms);
@@ -49,6 +59,7 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
     p->kill(SIGTERM);
     EXPECT_EQ(p->wait(5s), 0);
   }
+  std::this_thread::sleep_for(200ms);
 
   const auto cmds = commands.samples();
   ASSERT_GT(cmds.size(), 50u);
@@ -59,6 +70,24 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
       ++driving;
   }
   EXPECT_GT(driving, 40);
+  // Evenly spaced: no two commands closer than half a period (the final shutdown stop aside),
+  // and one gap of about the freeze.
+  double longest_ms = 0.0;
+  for (std::size_t i = 1; i + 1 < cmds.size(); ++i) {
+    const double gap_ms = (cmds[i].issue_time_ns() - cmds[i - 1].issue_time_ns()) * 1e-6;
+    EXPECT_GT(gap_ms, 50.0) << "commands " << i - 1 << " and " << i;
+    longest_ms = std::max(longest_ms, gap_ms);
+  }
+  EXPECT_GT(longest_ms, 400.0);
+  const auto final_status = roachlab::test::latest_status(services.samples(), "planner");
+  EXPECT_EQ(final_status.state(), roach::SERVICE_STOPPING);
+  std::printf(
+      "longest gap %.0f ms (the freeze); skipped ticks %llu, stale commands dropped %llu\n",
+      longest_ms,
+      static_cast<unsigned long long>(roachlab::test::counter_of(final_status, "skipped_ticks")),
+      static_cast<unsigned long long>(
+          roachlab::test::counter_of(final_status, "stale_commands_dropped")));
+  EXPECT_GE(roachlab::test::counter_of(final_status, "skipped_ticks"), 3u);
   ASSERT_GT(during.size(), 20u);
   // Walked forward along the path (the path starts at the start pose, heading along its yaw).
   const auto& a = during.front();
