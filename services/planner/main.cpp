@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   // planned within 15 ms; the 12 ms budget plus one chunk (~2 ms for N = 500's chunks of 100)
   // fits, and a step stalled by up to 35 ms is still inside the deadline (docs/planner.md).
   double budget_ms = 12.0;
-  double release_ms = 15.0;
+  double release_ms = cfg.release_s * 1e3;
   cli.add_option("--mode", cfg.mode, "mpc, diff (differential drive), explore or stop")
       ->check(CLI::IsMember({"mpc", "diff", "explore", "stop"}))
       ->capture_default_str();

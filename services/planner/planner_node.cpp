@@ -43,6 +43,8 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())) {
   if (!(config_.release_s >= 0.0) || config_.release_s >= 1.0 / config_.rate_hz)
     throw std::invalid_argument("--release-ms must be >= 0 and shorter than the period (1/rate)");
+  release_ =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.release_s));
   // The loop's timing counters are reported from the start, 0 until something happens.
   for (const char* name : {"skipped_ticks", "stale_commands_dropped", "budget_cut_steps"})
     status_.set(name, 0);
@@ -277,8 +279,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
 }
 
 void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
-  release_at_ = tick + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(config_.release_s));
+  release_at_ = tick + release_;
   Inputs in;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -425,6 +426,22 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
     ++status_.counter("budget_cut_steps");
 }
 
+bool PlannerNode::wait_for_tick(Clock::time_point& next, Clock::duration period) {
+  for (;;) {
+    if (!app_.sleep_until(next))
+      return false;
+    // Late by more than half a period (a step overran, or the process was frozen): skip to the
+    // first tick ahead instead of planning the missed ones back to back, so commands stay on
+    // the grid.
+    const auto late = Clock::now() - next;
+    if (late <= period / 2)
+      return true;
+    const auto behind = late / period + 1;
+    next += behind * period;
+    status_.counter("skipped_ticks") += static_cast<std::uint64_t>(behind);
+  }
+}
+
 void PlannerNode::run() {
   status_.set_state(roach::SERVICE_RUNNING);
   const auto period = std::chrono::duration_cast<Clock::duration>(
@@ -446,23 +463,7 @@ void PlannerNode::run() {
       last_status = Clock::now();
     }
     next += period;
-    bool stopping = false;
-    for (;;) {
-      if (!app_.sleep_until(next)) {
-        stopping = true;
-        break;
-      }
-      // Late by more than half a period (a step overran, or the process was frozen): skip to
-      // the first tick ahead instead of planning the missed ones back to back, so commands stay
-      // on the grid.
-      const auto late = Clock::now() - next;
-      if (late <= period / 2)
-        break;
-      const auto behind = late / period + 1;
-      next += behind * period;
-      status_.counter("skipped_ticks") += static_cast<std::uint64_t>(behind);
-    }
-    if (stopping)
+    if (!wait_for_tick(next, period))
       break;
   }
   release_at_ = Clock::now();

@@ -63,6 +63,10 @@ class PlannerNode {
     std::optional<roach::PathSpec> path;
   };
   void warm_up();
+  // Sleeps until `next`, moving it to the first tick ahead (counted in skipped_ticks) when the
+  // wake-up is more than half a period late. False when the service is stopping.
+  bool wait_for_tick(std::chrono::steady_clock::time_point& next,
+                     std::chrono::steady_clock::duration period);
   void step(std::int64_t step_index, std::chrono::steady_clock::time_point tick);
   void send(const state::Action& action, bool stop, const std::string& reason,
             std::int64_t input_time_ns = 0);
@@ -93,6 +97,7 @@ class PlannerNode {
   bool have_path_revision_ = false;
   learning::Vector last_features_;
   state::Action executing_{0.0, 0.0};
+  std::chrono::steady_clock::duration release_{};       // config_.release_s
   std::chrono::steady_clock::time_point release_at_{};  // this step's commands leave then
   std::uint32_t sequence_ = 0;
   std::uint32_t robot_time_wraps_ = 0;
