@@ -5,10 +5,14 @@ add_library(roachlab_planning STATIC
   src/baselines.cpp
   src/controller.cpp
   src/cost.cpp
+  src/critics.cpp
   src/motion_model.cpp
   src/mpc.cpp
   src/paths.cpp
-  src/runner.cpp)
+  src/registry.cpp
+  src/rollout.cpp
+  src/runner.cpp
+  src/sampler.cpp)
 add_library(roachlab::planning ALIAS roachlab_planning)
 target_include_directories(roachlab_planning PUBLIC include)
 target_link_libraries(roachlab_planning

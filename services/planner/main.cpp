@@ -1,12 +1,14 @@
-// planner: learned-model MPC (or the differential-drive baseline, or the random exploration
-// policy) following a path at 10 Hz: RigidBodyPose + RobotTelemetry + TerrainFeatures + PathSpec
+// planner: learned-model MPC (random shooting, CEM or MPPI; or the differential-drive baseline, or
+// the random exploration policy) following a path at 10 Hz: RigidBodyPose + RobotTelemetry +
+// TerrainFeatures + PathSpec
 // -> MotorCommand + PlannerStatus.
 #include "planner_node.hpp"
+#include "planner_options.hpp"
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("planner",
-                                    "planner: path following at 10 Hz (MPC, differential drive, "
-                                    "explore, stop)");
+                                    "planner: path following at 10 Hz (learned-model MPC: rs, cem, "
+                                    "mppi; diff, explore, stop)");
   roachlab::plannersvc::PlannerConfig cfg;
   auto& cli = app.cli();
   double arena = 4.0;
@@ -16,9 +18,13 @@ int main(int argc, char** argv) {
   // fits, and a step stalled by up to 35 ms is still inside the deadline (docs/planner.md).
   double budget_ms = 12.0;
   double release_ms = cfg.release_s * 1e3;
-  cli.add_option("--mode", cfg.mode, "mpc, diff (differential drive), explore or stop")
-      ->check(CLI::IsMember({"mpc", "diff", "explore", "stop"}))
-      ->capture_default_str();
+  roachlab::cli::PlannerOptions planner;
+  planner.add_to(cli);
+  std::string mode;
+  cli.add_option("--mode", mode,
+                 "Deprecated alias of --planner: mpc (the default sampling planner, or --planner's "
+                 "if that names one), diff, explore or stop")
+      ->check(CLI::IsMember({"mpc", "diff", "explore", "stop"}));
   cli.add_option("--model", cfg.model_path, "Trained dynamics model (mode mpc)");
   cli.add_option("--path", cfg.path,
                  "straight, left, right, zigzag (relative to the start pose) or none (wait for a "
@@ -42,19 +48,6 @@ int main(int argc, char** argv) {
   cli.add_option("--arena-half-size", arena, "Stop when |x| or |y| exceeds this [m]")
       ->check(CLI::Range(0.2, 100.0))
       ->capture_default_str();
-  cli.add_option("--samples", cfg.mpc.samples, "MPC candidates N")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  cli.add_option("--horizon", cfg.mpc.horizon, "MPC horizon H")
-      ->check(CLI::Range(1, 16))
-      ->capture_default_str();
-  cli.add_flag("--fix-first-action", cfg.mpc.fix_first_action,
-               "Latency compensation: the first action of every candidate is the one in flight");
-  cli.add_option("--heading-lookahead", cfg.mpc.heading_lookahead,
-                 "MPC heading term towards the path point this far ahead [m]; 0: the paper's "
-                 "(segment direction), 0.2 corrects sideways offsets (docs/planner.md)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
   cli.add_option("--release-ms", release_ms,
                  "Send each planned command this long after its tick, or when planned if later "
                  "(fixed input-to-command delay, evenly spaced commands, stops too; 0: as soon as "
@@ -67,10 +60,6 @@ int main(int argc, char** argv) {
                  "late (0: always all N; docs/planner.md)")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
-  cli.add_option("--min-rate", cfg.mpc.left.min, "Lowest leg-rate setpoint [rev/s]")
-      ->capture_default_str();
-  cli.add_option("--max-rate", cfg.mpc.left.max, "Highest leg-rate setpoint [rev/s]")
-      ->capture_default_str();
   cli.add_option("--plot", cfg.plot_file,
                  "Write desired vs executed path as a PNG when the path ends (finish or "
                  "--max-steps)");
@@ -80,12 +69,19 @@ int main(int argc, char** argv) {
     return *rc;
 
   return app.run([&] {
+    if (!mode.empty() &&
+        (mode != "mpc" || !roachlab::planning::is_sampling_planner(planner.planner())))
+      planner.set_planner(mode == "mpc" ? roachlab::planning::kDefaultPlanner : mode);
+    cfg.planner = planner.planner();
+    cfg.mode = roachlab::planning::is_sampling_planner(cfg.planner) ? "mpc" : cfg.planner;
+    const auto cc = planner.config();
+    cfg.mpc = cc.mpc;
+    cfg.diff = cc.diff;
+    cfg.explore = cc.explore;
+    cfg.planner_description = roachlab::cli::PlannerOptions::describe(cfg.planner, cfg.mpc);
     cfg.arena = {-arena, arena, -arena, arena};
     cfg.mpc.time_budget_s = budget_ms * 1e-3;
     cfg.release_s = release_ms * 1e-3;
-    cfg.mpc.right = cfg.mpc.left;
-    cfg.diff.left = cfg.diff.right = cfg.mpc.left;
-    cfg.explore.left = cfg.explore.right = cfg.mpc.left;
     roachlab::dds::Participant participant(app.participant_config());
     roachlab::plannersvc::PlannerNode node(app, participant, cfg);
     node.run();

@@ -13,6 +13,7 @@
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/paths.hpp"
+#include "roachlab/planning/registry.hpp"
 
 namespace roachlab::plannersvc {
 
@@ -66,18 +67,18 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
                                   " actions; the robot has 24 / 2");
     }
     conditioning_dim_ = model->conditioning_dim();
-    controller_ = std::make_unique<planning::RandomShootingMpc>(
-        std::make_unique<planning::LearnedMotionModel>(*model), config_.mpc);
-    log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path,
-              " (N=", config_.mpc.samples, ", H=", config_.mpc.horizon,
-              config_.mpc.fix_first_action ? ", first action fixed)" : ")");
+    planning::ControllerConfig cc;
+    cc.mpc = config_.mpc;
+    cc.model = model.get();
+    controller_ = planning::make_controller(config_.planner, cc);
+    log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path, ": ",
+              config_.planner_description);
     warm_up();
-  } else if (config_.mode == "diff") {
-    controller_ = std::make_unique<planning::DifferentialDrive>(config_.diff);
-  } else if (config_.mode == "explore") {
-    controller_ = std::make_unique<planning::Explore>(config_.explore);
   } else {
-    controller_ = std::make_unique<planning::StopController>();
+    planning::ControllerConfig cc;
+    cc.diff = config_.diff;
+    cc.explore = config_.explore;
+    controller_ = planning::make_controller(config_.planner, cc);
   }
   command_writer_ = participant.create_writer(dds::topics::kMotorCommand);
   status_writer_ = participant.create_writer(dds::topics::kPlannerStatus);
@@ -140,12 +141,12 @@ void PlannerNode::warm_up() {
   const double median_ms = times[times.size() / 2] * 1e3;
   const int median_candidates = candidates[candidates.size() / 2];
   log::info("planning step ", median_ms, " ms (median of ", times.size(), " warm-up steps), ",
-            median_candidates, " of ", config_.mpc.samples, " candidates; time budget ",
+            median_candidates, " of ", out.candidates_planned, " candidates; time budget ",
             config_.mpc.time_budget_s * 1e3, " ms");
-  if (median_candidates < config_.mpc.samples)
+  if (median_candidates < out.candidates_planned)
     log::warn("the ", config_.mpc.time_budget_s * 1e3,
               " ms planning budget cuts most steps to about ", median_candidates, " of ",
-              config_.mpc.samples,
+              out.candidates_planned,
               " candidates on this machine: lower --samples, or raise --planning-budget-ms (keep "
               "it under --release-ms, or steps send late; docs/planner.md)");
 }
@@ -240,6 +241,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
   roach::PlannerStatus s;
   s.robot_id(config_.robot_id);
   s.mode(mode_of(config_.mode));
+  s.planner(config_.planner);
   s.step(sequence_);
   s.active(active);
   s.stop_reason(reason.substr(0, 128));
@@ -266,9 +268,13 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
     c.perpendicular(static_cast<float>(out->cost_distance));
     c.forward(static_cast<float>(out->cost_progress));
     c.heading(static_cast<float>(out->cost_heading));
+    c.smoothness(static_cast<float>(out->cost_smoothness));
+    c.terminal_lateral(static_cast<float>(out->cost_terminal_lateral));
+    c.terminal_remaining(static_cast<float>(out->cost_terminal_remaining));
     s.predicted_cost(c);
     s.planning_time_s(static_cast<float>(out->planning_seconds));
     s.candidates(static_cast<std::uint32_t>(out->candidates));
+    s.iterations(static_cast<std::uint32_t>(out->iterations));
   }
   s.path_segment(tracker_ ? static_cast<std::uint32_t>(tracker_->segment()) : 0u);
   s.pose_age_s(static_cast<float>(pose_age));
@@ -422,7 +428,7 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
   publish_status(&out, true, "", pose_age, tele_age, feat_age);
   ++status_.counter("planning_steps");
   status_.set("planning_us_last", static_cast<std::uint64_t>(out.planning_seconds * 1e6));
-  if (config_.mode == "mpc" && out.candidates < config_.mpc.samples)
+  if (config_.mode == "mpc" && out.candidates < out.candidates_planned)
     ++status_.counter("budget_cut_steps");
 }
 

@@ -19,16 +19,21 @@
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
 #include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/registry.hpp"
 #include "roachlab/runtime/service_app.hpp"
 #include "roachlab/state/state.hpp"
 
 namespace roachlab::plannersvc {
 
 struct PlannerConfig {
-  std::string mode = "mpc";       // mpc | diff | explore | stop
-  std::string model_path;         // mpc: the trained model file
-  std::string path = "straight";  // straight | left | right | zigzag | none (wait for PathSpec)
-  std::string waypoints_file;     // custom path instead ("x y" per line, start-pose frame)
+  // The controller (planning::controller_table(): rs, cem, mppi, diff, explore, stop) and its
+  // family: "mpc" for the sampling planners (rs, cem, mppi), else the planner's own name.
+  std::string planner = planning::kDefaultPlanner;
+  std::string mode = "mpc";         // derived from planner (PlannerStatus.mode)
+  std::string planner_description;  // for the log
+  std::string model_path;           // mpc: the trained model file
+  std::string path = "straight";    // straight | left | right | zigzag | none (wait for PathSpec)
+  std::string waypoints_file;       // custom path instead ("x y" per line, start-pose frame)
   double path_scale = 1.0;
   std::uint16_t robot_id = 1;
   std::int32_t body_id = -1;  // mocap rigid body of the robot (-1: the first one seen)

@@ -71,7 +71,7 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
          if (o->epochs > 0)
            s.epochs = o->epochs;
          if (o->samples > 0)
-           s.samples = o->samples;
+           s.mpc.samples = o->samples;
          s.threads = o->threads;
          s.seed = o->seed;
          const auto cells = experiments::suite_cells(s);

@@ -9,6 +9,7 @@
 #include <thread>
 #include <utility>
 
+#include "planner_options.hpp"
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
@@ -21,6 +22,7 @@
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/registry.hpp"
 #include "roachlab/planning/runner.hpp"
 #include "roachlab/sim/terrain.hpp"
 
@@ -242,24 +244,32 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
   // ---------------------------------------------------------------------------- follow
   {
     struct FollowOptions {
-      std::string controller = "mpc", model, path = "straight", terrain = "carpet", plot;
-      double scale = 1.0, command_delay = -1.0, lookahead = 0.0;
-      int runs = 1, max_steps = 200, samples = 500, horizon = 4;
+      std::string model, path = "straight", waypoints, terrain = "carpet", plot;
+      double scale = 1.0, command_delay = -1.0;
+      int runs = 1, max_steps = 200;
       std::uint64_t seed = 1;
-      bool latency = true, fix_first = false, stale_telemetry = false, paced = false;
+      bool latency = true, stale_telemetry = false, paced = false;
+      PlannerOptions planner;
+      std::string legacy_controller;
     };
     auto o = std::make_shared<FollowOptions>();
     auto* cmd = app.add_subcommand(
         "follow",
-        "Follow a path in the lockstep simulator with MPC or differential drive, "
-        "print the paper's cost and optionally plot desired vs executed path");
-    cmd->add_option("--controller", o->controller, "mpc or diff")
-        ->check(CLI::IsMember({"mpc", "diff"}))
-        ->capture_default_str();
-    cmd->add_option("--model", o->model, "Model file (mpc)");
+        "Follow a path in the lockstep simulator with a controller of the planner's table "
+        "(learned-model MPC: rs, cem, mppi; or diff), print the paper's cost and optionally "
+        "plot desired vs executed path");
+    o->planner.add_to(*cmd);
+    cmd->add_option("--controller", o->legacy_controller,
+                    "Deprecated alias: mpc (the default sampling planner) or diff")
+        ->check(CLI::IsMember({"mpc", "diff"}));
+    cmd->add_option("--model", o->model, "Model file (rs, cem, mppi)");
     cmd->add_option("--path", o->path, "straight, left, right or zigzag")
         ->check(CLI::IsMember({"straight", "left", "right", "zigzag"}))
         ->capture_default_str();
+    cmd->add_option("--waypoints", o->waypoints,
+                    "Custom path file instead of --path ('x y' per line [m], in the start "
+                    "pose's frame; the paper's weights 50, 10, 5)")
+        ->check(CLI::ExistingFile);
     cmd->add_option("--path-scale", o->scale, "Scale the path")->capture_default_str();
     cmd->add_option("--terrain", o->terrain, "Terrain")->capture_default_str();
     cmd->add_option("--runs", o->runs, "Runs (different seeds)")
@@ -267,12 +277,6 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "First seed")->capture_default_str();
     cmd->add_option("--max-steps", o->max_steps, "Steps per run at most")->capture_default_str();
-    cmd->add_option("--samples", o->samples, "MPC candidates N")->capture_default_str();
-    cmd->add_option("--horizon", o->horizon, "MPC horizon H")->capture_default_str();
-    cmd->add_flag("--fix-first-action", o->fix_first, "MPC latency compensation");
-    cmd->add_option("--heading-lookahead", o->lookahead,
-                    "MPC: heading term towards the path point this far ahead [m] (0: paper's)")
-        ->capture_default_str();
     cmd->add_flag("!--no-latency", o->latency, "Apply each action at once (no one-step latency)");
     cmd->add_option("--command-delay", o->command_delay,
                     "Instead of the one-step latency: each new action takes effect this many "
@@ -287,18 +291,33 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--plot", o->plot, "Write the first run's paths as a PNG");
     verbs.push_back(
         {cmd, [o] {
+           if (o->legacy_controller == "diff")
+             o->planner.set_planner("diff");
+           else if (o->legacy_controller == "mpc" &&
+                    !planning::is_sampling_planner(o->planner.planner()))
+             o->planner.set_planner(planning::kDefaultPlanner);
+           const std::string name = o->planner.planner();
+           if (name == "explore" || name == "stop")
+             throw std::invalid_argument("follow needs a path-following controller (" +
+                                         std::string("rs, cem, mppi or diff), not '") + name + "'");
            const auto kind = *planning::path_kind_from_name(o->path);
            std::unique_ptr<learning::DynamicsModel> model;
-           if (o->controller == "mpc") {
-             if (o->model.empty()) {
-               throw std::invalid_argument("--controller mpc needs --model <file>");
-             }
+           planning::ControllerConfig cc = o->planner.config();
+           if (planning::controller_entry(name).needs_model) {
+             if (o->model.empty())
+               throw std::invalid_argument("--planner " + name + " needs --model <file>");
              model = learning::load_model(o->model);
              if (model->conditioning_dim() != 0) {
                throw std::invalid_argument(
                    "follow runs plain models (conditioned ones: the planner service)");
              }
+             cc.model = model.get();
+             std::printf("%s\n", PlannerOptions::describe(name, cc.mpc).c_str());
            }
+           std::vector<planning::Point2> custom;
+           if (!o->waypoints.empty())
+             custom = planning::read_waypoints(o->waypoints);
+           const std::string path_name = o->waypoints.empty() ? o->path : o->waypoints;
            double sum = 0, sum2 = 0;
            int finished = 0;
            for (int r = 0; r < o->runs; ++r) {
@@ -311,21 +330,16 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              rs.command_latency = o->latency && o->command_delay < 0.0;
              rs.command_delay = std::max(0.0, o->command_delay);
              rs.telemetry_from_last_command = o->stale_telemetry;
-             const planning::Task task =
-                 planning::make_task(kind, {rs.start.x, rs.start.y, rs.start.yaw}, o->scale);
-             std::unique_ptr<planning::Controller> controller;
-             if (model) {
-               planning::MpcSettings ms;
-               ms.samples = o->samples;
-               ms.horizon = o->horizon;
-               ms.fix_first_action = o->fix_first;
-               ms.heading_lookahead = o->lookahead;
-               ms.seed = rs.sim_seed;
-               controller = std::make_unique<planning::RandomShootingMpc>(
-                   std::make_unique<planning::LearnedMotionModel>(*model), ms);
+             const planning::Pose2 start{rs.start.x, rs.start.y, rs.start.yaw};
+             planning::Task task;
+             if (custom.empty()) {
+               task = planning::make_task(kind, start, o->scale);
              } else {
-               controller = std::make_unique<planning::DifferentialDrive>();
+               task.path = planning::path_relative_to(custom, start, o->scale);
+               task.weights = planning::default_weights(planning::PathKind::kCustom);
              }
+             cc.mpc.seed = rs.sim_seed;
+             std::unique_ptr<planning::Controller> controller = planning::make_controller(name, cc);
              PacedController* paced = nullptr;
              if (o->paced) {
                auto p = std::make_unique<PacedController>(std::move(controller));
@@ -354,7 +368,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                  res.steps > 0 ? plan_ms / res.steps : 0.0, plan_max_ms);
              if (r == 0 && !o->plot.empty()) {
                experiments::plot_paths(task.path, {{res.trajectory, ""}}, o->plot,
-                                       o->controller + " on " + o->terrain + ", " + o->path +
+                                       name + " on " + o->terrain + ", " + path_name +
                                            " path: cost " + std::to_string(c));
                std::printf("plot: %s\n", o->plot.c_str());
              }
@@ -364,8 +378,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            std::printf(
                "%s, %s path on %s: cost %.3f +/- %.3f over %d runs (%d "
                "finished)\n",
-               o->controller.c_str(), o->path.c_str(), o->terrain.c_str(), mean, sd, o->runs,
-               finished);
+               name.c_str(), path_name.c_str(), o->terrain.c_str(), mean, sd, o->runs, finished);
            return 0;
          }});
   }

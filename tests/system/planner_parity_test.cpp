@@ -32,6 +32,7 @@
 #include "roachlab/learning/training.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/registry.hpp"
 #include "roachlab/planning/runner.hpp"
 
 namespace {
@@ -71,7 +72,6 @@ std::FILE* open_dump(const fs::path& dir, const std::string& name, const char* h
   return f;
 }
 constexpr double kLiveDelay = 0.025;  // [s]
-constexpr double kLookahead = 0.2;    // [m] MpcSettings::heading_lookahead on both sides
 
 struct PathCase {
   const char* name;
@@ -123,10 +123,12 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
       rs.max_steps = kCases[c].steps;
       rs.command_delay = kLiveDelay;
       const planning::Task task = planning::make_task(kCases[c].kind, {0, 0, 0});
-      planning::MpcSettings ms;
-      ms.heading_lookahead = kLookahead;
-      planning::RandomShootingMpc mpc(std::make_unique<planning::LearnedMotionModel>(model), ms);
-      const auto r = planning::run_closed_loop(sim, mpc, task, rs);
+      // The planner service's default: the default planner with its tuned settings.
+      planning::ControllerConfig cc;
+      cc.mpc = planning::tuned_mpc_settings(planning::kDefaultPlanner);
+      cc.model = &model;
+      const auto mpc = planning::make_controller(planning::kDefaultPlanner, cc);
+      const auto r = planning::run_closed_loop(sim, *mpc, task, rs);
       if (const auto d = dump_dir()) {
         std::FILE* f = open_dump(
             *d, "lockstep_" + std::string(kCases[c].name) + "_" + std::to_string(k) + ".csv",
@@ -194,9 +196,8 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         ASSERT_TRUE(applied) << "the sim did not apply reset " << request;
         std::this_thread::sleep_for(300ms);  // at rest, as after the lockstep reset
         const std::size_t status_from = planner_status.size();
-        ChildProcess planner(with({PLANNER_PATH, "--mode", "mpc", "--model", model_file, "--path",
-                                   kCases[c].name, "--max-steps", std::to_string(kCases[c].steps),
-                                   "--heading-lookahead", std::to_string(kLookahead)}));
+        ChildProcess planner(with({PLANNER_PATH, "--model", model_file, "--path", kCases[c].name,
+                                   "--max-steps", std::to_string(kCases[c].steps)}));
         have_cost = false;
         const auto run_deadline =
             std::chrono::steady_clock::now() + std::chrono::seconds(kCases[c].steps / 10 + 20);

@@ -132,9 +132,9 @@ std::vector<std::string> write_report(const SuiteResults& r, const std::string& 
         "weights) in the lockstep simulator; run k of a (terrain, path) uses the same seed, "
         "start pose and terrain variation for every method.\n\n"
      << "Settings: " << s.rollouts_per_terrain << " rollouts x " << s.rollout_steps
-     << " steps per terrain, " << s.epochs << " epochs; MPC N = " << s.samples
-     << ", H = " << s.horizon
-     << (s.fix_first_action ? " with the first action fixed (the paper's code)" : "")
+     << " steps per terrain, " << s.epochs << " epochs; MPC " << s.planner << ", N = " << s.mpc.samples
+     << ", H = " << s.mpc.free_actions()
+     << (s.mpc.fix_first_action ? " after the action in flight" : "")
      << (s.command_latency ? ", one-step command latency" : "") << "; steps per run straight "
      << s.steps_straight << ", left " << s.steps_left << ", right " << s.steps_right << ", zigzag "
      << s.steps_zigzag << "; seed " << s.seed << "; " << s.threads << " threads.\n\n";

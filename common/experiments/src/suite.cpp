@@ -18,6 +18,7 @@
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/mpc.hpp"
+#include "roachlab/planning/registry.hpp"
 #include "roachlab/planning/runner.hpp"
 #include "roachlab/twin/terrain_camera.hpp"
 #include "roachlab/vision/pipeline.hpp"
@@ -79,10 +80,10 @@ void validate(const SuiteSettings& s) {
     throw std::invalid_argument("epochs must be at least 1");
   if (s.threads < 1 || s.train_threads < 1)
     throw std::invalid_argument("threads and train_threads must be at least 1");
-  if (s.samples < 1 || s.horizon < (s.fix_first_action ? 2 : 1))
-    throw std::invalid_argument(
-        "MPC needs samples >= 1 and horizon >= 1 (2 with the first "
-        "action fixed)");
+  if (!planning::is_sampling_planner(s.planner))
+    throw std::invalid_argument("planner must be a sampling planner (rs, cem, mppi), not '" +
+                                s.planner + "'");
+  (void)planning::make_sampler(s.planner, s.mpc);  // throws for bad MPC settings
   if (wants(s, "table1")) {
     if (s.data_sizes.empty())
       throw std::invalid_argument("table1 needs data_sizes");
@@ -395,14 +396,12 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
           worker.pipeline->features(cam->render(simulator.ground_truth(), mix(key + 17)));
       rs.conditioning = Eigen::Map<const learning::Vector>(f.data(), static_cast<int>(f.size()));
     }
-    planning::MpcSettings ms;
-    ms.samples = s.samples;
-    ms.horizon = s.horizon;
-    ms.fix_first_action = s.fix_first_action;
-    ms.left = ms.right = bounds;
-    ms.seed = key;
-    controller = std::make_unique<planning::RandomShootingMpc>(
-        std::make_unique<planning::LearnedMotionModel>(*m.model), ms);
+    planning::ControllerConfig cc;
+    cc.mpc = s.mpc;
+    cc.mpc.left = cc.mpc.right = bounds;
+    cc.mpc.seed = key;
+    cc.model = m.model.get();
+    controller = planning::make_controller(s.planner, cc);
   }
   const planning::RunResult res = planning::run_closed_loop(simulator, *controller, task, rs);
   RunOutcome o;
@@ -437,7 +436,8 @@ SuiteSettings smoke_settings() {
   s.data_sizes = {6, 12, 24};
   s.rollout_steps = 30;
   s.epochs = 3;
-  s.samples = 64;
+  s.mpc.samples = std::min(s.mpc.samples, 64);
+  s.mpc.cem.elites = std::min(s.mpc.cem.elites, s.mpc.samples);
   s.speed_levels = {4.0, 7.0};
   s.steps_straight = 25;
   s.steps_left = s.steps_right = s.steps_zigzag = 30;

@@ -74,6 +74,9 @@ void CandidateCosts::resize(Eigen::Index n) {
   distance.resize(n);
   progress.resize(n);
   heading.resize(n);
+  smoothness.setZero(n);
+  terminal_lateral.setZero(n);
+  terminal_remaining.setZero(n);
   segment.resize(n);
 }
 

@@ -71,7 +71,14 @@ TEST(ExperimentsCells, BadSettingsAreRejectedWithTheReason) {
   s.speed_levels = {1.0};  // 1 - 1.5 < 0.5 rev/s
   EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
   s = {};
-  s.horizon = 1;  // the fixed first action needs H >= 2
+  s.mpc.horizon = 0;  // no free action
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s = {};
+  s.planner = "diff";  // the learned-model controller must be a sampling planner
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s = {};
+  s.mpc.cem.elites = s.mpc.samples + 1;
+  s.planner = "cem";
   EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
 }
 
@@ -128,7 +135,8 @@ TEST(ExperimentsSuite, TinyTable2IsDeterministicAcrossThreadCountsAndReported) {
   s.rollouts_per_terrain = 6;
   s.rollout_steps = 20;
   s.epochs = 2;
-  s.samples = 32;
+  s.mpc.samples = 32;
+  s.mpc.cem.elites = 4;
   s.steps_straight = 15;
   s.threads = 1;
   const ex::SuiteResults one = ex::run_suite(s);

@@ -43,11 +43,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-rp::RandomShootingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullptr) {
+// The paper's random-shooting MPC (sampler "rs") on the analytic unicycle.
+rp::SamplingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullptr) {
   auto m = std::make_unique<UnicycleModel>();
   if (raw)
     *raw = m.get();
-  return rp::RandomShootingMpc(std::move(m), s);
+  return rp::SamplingMpc(std::move(m), rp::make_sampler("rs", s), s);
 }
 
 rp::ControlInput input(const rp::Task& task, const rs::State& s, int segment = 0) {
@@ -105,7 +106,7 @@ TEST(PlanningMpc, HeadingLookaheadTurnsBackAtTheShortHorizon) {
   for (double y : {0.3, -0.3}) {
     rp::MpcSettings ms;  // N 500, H 4
     auto paper = unicycle_mpc(ms);
-    ms.heading_lookahead = 0.2;
+    ms.critics.heading_lookahead = 0.2;
     auto pursuit = unicycle_mpc(ms);
     const auto a = paper.act(input(task, pose_state(0.2, y, 0.0))).action;
     const auto b = pursuit.act(input(task, pose_state(0.2, y, 0.0))).action;
@@ -144,6 +145,7 @@ TEST(PlanningMpc, ClosedLoopFollowsStraightAndLeftPaths) {
   }
 }
 
+// The paper's code's horizon: H free actions after the action in flight, H + 1 scored points.
 TEST(PlanningMpc, FixFirstActionUsesTheExecutingAction) {
   rp::MpcSettings ms;
   ms.horizon = 5;
@@ -155,27 +157,35 @@ TEST(PlanningMpc, FixFirstActionUsesTheExecutingAction) {
   in.executing = {3.0, 7.0};
   const Eigen::Index before = model->columns;
   const auto out = mpc.act(in);
-  // Every candidate starts with the executing action; the second action of the best is sent.
-  const auto& a0 = mpc.candidate_actions(0);
-  EXPECT_TRUE((a0.row(0).array() == 3.0f).all());
-  EXPECT_TRUE((a0.row(1).array() == 7.0f).all());
+  // Five free actions follow the one in flight; the first free action of the best is sent.
   ASSERT_EQ(out.sequence.size(), 5u);
-  EXPECT_EQ(out.sequence[0], (rs::Action{3.0, 7.0}));
-  EXPECT_EQ(out.action, out.sequence[1]);
-  EXPECT_NE(out.action, out.sequence[0]);
+  EXPECT_EQ(out.action, out.sequence[0]);
+  EXPECT_FALSE((mpc.candidate_actions(0).row(0).array() == 3.0f).all());
   // The first predicted point is the executing action applied to the current state, computed
-  // once (1 column) and shared: 1 + 4 N columns in all.
+  // once (1 column) and shared: 1 + 5 N columns in all, 6 points per candidate.
+  ASSERT_EQ(out.predicted.size(), 6u);
   const rs::State first = UnicycleModel().step(in.state, in.executing);
   EXPECT_NEAR(out.predicted[0].x, first[rs::kX], 1e-6);
   EXPECT_NEAR(out.predicted[0].y, first[rs::kY], 1e-6);
-  EXPECT_EQ(model->columns - before, 1 + 4 * ms.samples);
+  EXPECT_EQ(model->columns - before, 1 + 5 * ms.samples);
   const auto& pts = mpc.rollout_points();
+  ASSERT_EQ(pts.horizon(), 6);
   EXPECT_TRUE((pts.x.col(0).array() == pts.x(0, 0)).all());
 
-  // Without it the first action is sampled and sent.
+  // The old roachlab horizon (legacy_horizon): H = 5 counted the action in flight, 4 free.
+  ms.legacy_horizon = true;
+  UnicycleModel* legacy_model = nullptr;
+  auto legacy = unicycle_mpc(ms, &legacy_model);
+  const auto ol = legacy.act(in);
+  ASSERT_EQ(ol.sequence.size(), 4u);
+  ASSERT_EQ(ol.predicted.size(), 5u);
+  EXPECT_EQ(legacy_model->columns, 1 + 4 * ms.samples);
+
+  // Without it the first action is sampled and sent, and H points are scored.
   auto plain = unicycle_mpc();
   const auto o2 = plain.act(in);
   EXPECT_EQ(o2.action, o2.sequence[0]);
+  EXPECT_EQ(o2.predicted.size(), 4u);
   EXPECT_FALSE((plain.candidate_actions(0).row(0).array() == 3.0f).all());
 }
 
@@ -275,7 +285,7 @@ TEST(PlanningMpc, ChunkedRolloutsChooseWhatOneBatchChooses) {
       EXPECT_TRUE((a.rollout_points().y.array() == b.rollout_points().y.array()).all());
     }
     // Every model call but the shared first step is one chunk of 64 columns.
-    const Eigen::Index per_step = (fix ? 1 : 0) + 8 * 64 * (fix ? 4 : 5);
+    const Eigen::Index per_step = (fix ? 1 : 0) + 8 * 64 * 5;
     EXPECT_EQ(model->columns, 3 * per_step);
   }
 }
@@ -310,7 +320,7 @@ TEST(PlanningMpc, TimeBudgetCutsASlowStepShort) {
   ms.budget_chunk = 50;
   auto slow = std::make_unique<SlowUnicycle>(std::chrono::milliseconds(1));
   SlowUnicycle* raw = slow.get();
-  rp::RandomShootingMpc mpc(std::move(slow), ms);
+  rp::SamplingMpc mpc(std::move(slow), rp::make_sampler("rs", ms), ms);
   const rp::Task task = rp::make_task(rp::PathKind::kStraight);
   const auto in = input(task, pose_state(0.2, 0.3, 0.0));
   const auto out = mpc.act(in);
@@ -327,7 +337,8 @@ TEST(PlanningMpc, TimeBudgetCutsASlowStepShort) {
 
   // The same model with a budget of 10 s: all 500.
   ms.time_budget_s = 10.0;
-  rp::RandomShootingMpc patient(std::make_unique<SlowUnicycle>(std::chrono::microseconds(100)), ms);
+  rp::SamplingMpc patient(std::make_unique<SlowUnicycle>(std::chrono::microseconds(100)),
+                          rp::make_sampler("rs", ms), ms);
   EXPECT_EQ(patient.act(in).candidates, 500);
 }
 
@@ -335,6 +346,10 @@ TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
   rp::MpcSettings ms;
   ms.horizon = 1;
   ms.fix_first_action = true;
+  ms.legacy_horizon = true;  // no free action left
+  EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
+  ms = {};
+  ms.horizon = 0;
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   ms = {};
   ms.samples = 0;
@@ -343,9 +358,9 @@ TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
   ms.left = {5.0, 4.0};
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   ms = {};
-  ms.heading_lookahead = -0.1;
+  ms.critics.heading_lookahead = -0.1;
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
-  ms.heading_lookahead = std::numeric_limits<double>::infinity();
+  ms.critics.heading_lookahead = std::numeric_limits<double>::infinity();
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
   ms = {};
   ms.time_budget_s = -0.001;
@@ -355,7 +370,9 @@ TEST(PlanningMpc, RejectsBadSettingsAndMissingTask) {
   ms = {};
   ms.budget_chunk = 0;
   EXPECT_THROW(unicycle_mpc(ms), std::invalid_argument);
-  EXPECT_THROW(rp::RandomShootingMpc(nullptr, {}), std::invalid_argument);
+  EXPECT_THROW(rp::SamplingMpc(nullptr, rp::make_sampler("rs", {}), {}), std::invalid_argument);
+  EXPECT_THROW(rp::SamplingMpc(std::make_unique<UnicycleModel>(), nullptr, {}),
+               std::invalid_argument);
   auto mpc = unicycle_mpc();
   EXPECT_THROW(mpc.act(rp::ControlInput{}), std::invalid_argument);
 }
@@ -382,9 +399,10 @@ TEST(PlanningMpc, FoldedAndUnfoldedChooseIdenticalActions) {
   ms.seed = 3;
   auto folded_model = std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{});
   rp::LearnedMotionModel* folded_raw = folded_model.get();
-  rp::RandomShootingMpc folded(std::move(folded_model), ms);
-  rp::RandomShootingMpc unfolded(
-      std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{false, 1}), ms);
+  rp::SamplingMpc folded(std::move(folded_model), rp::make_sampler("rs", ms), ms);
+  rp::SamplingMpc unfolded(
+      std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{false, 1}),
+      rp::make_sampler("rs", ms), ms);
   EXPECT_TRUE(folded_raw->folding());
   const rp::Task task = rp::make_task(rp::PathKind::kZigzag);
   rs::State s = pose_state(0.0, 0.0, 0.5);

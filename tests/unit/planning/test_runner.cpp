@@ -250,7 +250,8 @@ TEST(PlanningRunner, MpcWithAQuicklyTrainedModelFollowsTheStraightPath) {
   rp::MpcSettings ms;
   ms.horizon = 5;
   ms.fix_first_action = true;
-  rp::RandomShootingMpc mpc(std::make_unique<rp::LearnedMotionModel>(model), ms);
+  auto mpc_ptr = rp::make_random_shooting_mpc(std::make_unique<rp::LearnedMotionModel>(model), ms);
+  rp::SamplingMpc& mpc = *mpc_ptr;
   rp::RunSettings rs_;
   rs_.start = {-1.0, 0.0, 0.0};
   rs_.max_steps = 80;

@@ -22,6 +22,7 @@
 
 #include "roachlab/learning/model.hpp"
 #include "roachlab/planning/paths.hpp"
+#include "roachlab/planning/registry.hpp"
 #include "roachlab/sim/terrain.hpp"
 
 namespace roachlab::experiments {
@@ -33,9 +34,10 @@ struct SuiteSettings {
   std::vector<int> data_sizes{50, 200, 400};  // table1 (carpet); the largest is collected
   int rollout_steps = 50;
   int epochs = 50;    // Adam, lr 1e-3, batch 1000 (the paper)
-  int samples = 500;  // MPC N
-  int horizon = 5;    // the paper's code: H = 5 with the first action fixed
-  bool fix_first_action = true;
+  // The learned-model controller: a sampling planner of the registry and its settings (bounds and
+  // seed are set per run).
+  std::string planner = planning::kDefaultPlanner;
+  planning::MpcSettings mpc = planning::tuned_mpc_settings(planning::kDefaultPlanner);
   bool command_latency = true;  // the action decided at t runs from t + 1 (real system)
   // fig5: speed levels [rev/s]: MPC samples each side in [v - speed_band, v + speed_band] and
   // the differential drive runs at nominal v within the same bounds (both within [2, 9]).

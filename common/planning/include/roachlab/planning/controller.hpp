@@ -48,14 +48,20 @@ struct PlannedPose {
 struct ControlOutput {
   state::Action action{};  // the setpoints to send [rev/s] (left, right)
   // MPC only (empty / zero otherwise):
-  std::vector<state::Action> sequence;  // best action sequence (H actions)
-  std::vector<PlannedPose> predicted;   // its predicted trajectory, one pose per step (H)
-  double cost = 0.0;                    // best total cost
-  double cost_distance = 0.0;           // its unweighted sums of p, f, h
+  std::vector<state::Action> sequence;  // the plan: H free actions (the first is `action`)
+  // Its predicted trajectory, one pose per scored point (H + 1 with the action in flight).
+  std::vector<PlannedPose> predicted;
+  double cost = 0.0;           // the plan's total cost (every critic, weighted)
+  double cost_distance = 0.0;  // its unweighted sums of p, f, h (the paper's terms)
   double cost_progress = 0.0;
   double cost_heading = 0.0;
-  int predicted_segment = 0;      // segment after the last predicted point
-  int candidates = 0;             // candidates rolled out (< N when the time budget cut the step)
+  double cost_smoothness = 0.0;          // unweighted critic values (critics.hpp; 0 when off)
+  double cost_terminal_lateral = 0.0;    // [m]
+  double cost_terminal_remaining = 0.0;  // [m]
+  int predicted_segment = 0;             // segment after the last predicted point
+  int candidates = 0;  // candidates rolled out over all iterations (fewer when the budget cut)
+  int candidates_planned = 0;     // samples x the sampler's iterations: candidates without a cut
+  int iterations = 0;             // sampler iterations run (CEM / MPPI; 1 for random shooting)
   double planning_seconds = 0.0;  // time spent in act() (reporting only)
 };
 

@@ -50,10 +50,14 @@ struct RolloutPoints {
 };
 
 // Per-candidate results. distance / progress / heading are the unweighted sums of p, f, h over
-// the horizon; total = fp distance + ff progress + fh heading; segment = segment after the last
-// point.
+// the horizon; segment = segment after the last point. score_candidates() sets total = fp distance
+// + ff progress + fh heading; the other critics (critics.hpp) add their weighted terms to total
+// and keep their unweighted values in their own arrays (zero when the critic is off).
 struct CandidateCosts {
   Eigen::ArrayXd total, distance, progress, heading;
+  Eigen::ArrayXd smoothness;          // sum of squared action changes [(rev/s)^2]
+  Eigen::ArrayXd terminal_lateral;    // distance of the last point to its segment [m]
+  Eigen::ArrayXd terminal_remaining;  // path length left after the last point [m]
   Eigen::ArrayXi segment;
   void resize(Eigen::Index n);
 };

@@ -1,21 +1,25 @@
-// Random-shooting MPC (method.md "Controller"), split as Nav2's MPPI controller: this optimiser
-// samples and rolls out action sequences through a MotionModel (motion_model.hpp) and scores them
-// with the path critic (score_candidates in cost.hpp).
+// Sampling MPC (method.md "Controller"), split as Nav2's MPPI controller and MuJoCo MPC: a
+// Sampler (sampler.hpp: random shooting, CEM, MPPI) proposes action sequences, the RolloutEngine
+// (rollout.hpp) predicts them through a MotionModel (motion_model.hpp), the critics (critics.hpp)
+// score them. One settings struct, MpcSettings, holds every planner's parameters.
 //
-// Every step: N sequences of H actions, each action uniform per side in [min, max] from a seeded
-// generator; all N are rolled through the model together, one batch (state_dim x N) per horizon
-// step; the cheapest sequence wins and its first action is sent. With fix_first_action (the
-// paper's code: latency compensation, used with H = 5) the first action of every sequence is the
-// action being executed (ControlInput::executing) and the second action of the best sequence is
-// sent; the first rollout step is then the same for every candidate and is predicted once.
+// Horizon (the paper's code, compute_action.py): H is the number of FREE actions. With
+// fix_first_action (latency compensation) every candidate starts with the action in flight
+// (ControlInput::executing), predicted once for all, followed by its H free actions; H + 1
+// predicted points are scored and the first free action is sent. Without it the H free actions
+// start now and H points are scored. roachlab before 2026-12 counted the in-flight action in H
+// (H = 5 meant 4 free actions); `legacy_horizon` reproduces that exactly (H - 1 free actions when
+// fix_first_action is set, with the same random draws).
 //
-// Time budget (anytime planning): with time_budget_s > 0 the candidates are rolled out in chunks
-// of budget_chunk columns (all H steps of a chunk, then the next chunk); once a chunk ends past the
-// budget (measured from the start of act()) the remaining candidates are skipped and the best of
-// those rolled out wins (ControlOutput::candidates). The candidates are i.i.d., so a prefix is an
-// unbiased smaller sample: a step the machine slows down plans with fewer samples instead of
-// sending its command late. The last chunk overlaps the one before, so every chunk has the same
-// width. time_budget_s = 0 rolls all N out as one batch.
+// Every step: sampler.begin_step (warm start) then, per iteration, sample -> roll out -> score ->
+// update; the sampler's plan is executed. A plan that is not one of the last iteration's
+// candidates (MPPI's weighted mean, a CEM elite of an earlier iteration) is rolled out once more
+// alone for its predicted trajectory and its cost terms.
+//
+// Time budget (anytime planning): with time_budget_s > 0, measured from the start of act(),
+// candidates are rolled out in chunks of budget_chunk columns and no chunk (and no further
+// iteration) starts after the budget; only candidates rolled out are ever chosen, and
+// ControlOutput::candidates counts them over all iterations.
 //
 // Everything the hot loop touches is allocated in the constructor: act() allocates nothing in
 // our code (ControlOutput's vectors keep their size when `out` is reused; Eigen's GEMM inside
@@ -28,76 +32,83 @@
 
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
+#include "roachlab/planning/critics.hpp"
 #include "roachlab/planning/motion_model.hpp"
+#include "roachlab/planning/rollout.hpp"
+#include "roachlab/planning/sampler.hpp"
 
 namespace roachlab::planning {
 
 struct MpcSettings {
-  int samples = 500;              // N (paper and code: 500; the code used 400 for camera models)
-  int horizon = 4;                // H (paper: 4; code: 5 with fix_first_action)
-  bool fix_first_action = false;  // code's latency compensation (needs horizon >= 2)
-  ActionBounds left{};            // per-side sampling range [rev/s]
+  int samples = 500;  // candidates per iteration (paper: N = 500)
+  int horizon = 4;    // H free actions (paper: 4; its code: 4 after the action in flight)
+  bool fix_first_action = false;  // start every candidate with the action in flight
+  bool legacy_horizon = false;    // H counts the action in flight (roachlab before 2026-12)
+  ActionBounds left{};            // per-side action range [rev/s]
   ActionBounds right{};
   std::uint64_t seed = 1;  // sampling generator seed (reset() restarts it)
-  // [m] score_candidates' heading_lookahead (0: the paper's heading term).
-  double heading_lookahead = 0.0;
-  // [s] planning time after which no further chunk starts (0: no budget, one batch of N).
+  // [s] planning time after which no further chunk or iteration starts (0: no budget).
   double time_budget_s = 0.0;
   int budget_chunk = 100;  // candidates per chunk when time_budget_s > 0
+  CriticSettings critics{};
+  CemSettings cem{};
+  MppiSettings mppi{};
+  // Free actions per candidate after the legacy rule.
+  int free_actions() const { return legacy_horizon && fix_first_action ? horizon - 1 : horizon; }
 };
 
-// Small portable generator (SplitMix64): the same samples on every platform and library.
-class SplitMix64 {
+class SamplingMpc final : public Controller {
  public:
-  explicit SplitMix64(std::uint64_t seed = 1) : state_(seed) {}
-  std::uint64_t next();
-  double uniform();  // [0, 1), 53 random bits
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  // Throws std::invalid_argument for samples < 1, fewer than 1 free action, bad bounds, a
+  // negative or non-finite critic weight or time_budget_s, budget_chunk < 1, a null model or
+  // sampler, or a model whose dimensions are not 24 / 2. The sampler must have been made for
+  // the same samples, free actions, bounds and seed (make_sampling_mpc does that).
+  SamplingMpc(std::unique_ptr<MotionModel> model, std::unique_ptr<Sampler> sampler,
+              const MpcSettings& settings);
 
- private:
-  std::uint64_t state_;
-};
-
-class RandomShootingMpc final : public Controller {
- public:
-  // Throws std::invalid_argument for samples < 1, horizon < 1 (< 2 with fix_first_action),
-  // min > max or non-finite bounds, a negative or non-finite heading_lookahead or time_budget_s,
-  // budget_chunk < 1, a null model, or a model whose dimensions are not 24 / 2.
-  RandomShootingMpc(std::unique_ptr<MotionModel> model, const MpcSettings& settings = {});
-
-  const char* name() const override { return "mpc"; }
+  const char* name() const override { return sampler_->name(); }
   void reset() override;
   using Controller::act;
   // Needs input.task (throws std::invalid_argument without one).
   void act(const ControlInput& input, ControlOutput& out) override;
 
   const MpcSettings& settings() const { return settings_; }
-  MotionModel& model() { return *model_; }
-  // Inspection of the last act(): candidate actions of step h (2 x N: left, right rows), the
-  // predicted points and the per-candidate costs, and the index of the best candidate.
+  MotionModel& model() { return engine_.model(); }
+  Sampler& sampler() { return *sampler_; }
+  // Inspection of the last iteration of the last act(): candidate free actions of step h (2 x N),
+  // the predicted points (N x points), the per-candidate costs, and the index of the chosen
+  // candidate (-1 when the plan was not one of them).
   const Matrix& candidate_actions(int h) const { return actions_[static_cast<std::size_t>(h)]; }
-  const RolloutPoints& rollout_points() const { return points_; }
+  const RolloutPoints& rollout_points() const { return engine_.points(); }
   const CandidateCosts& candidate_costs() const { return costs_; }
   Eigen::Index best_candidate() const { return best_; }
-  // Floating-point operations of one act() in the model (flops_per_column x predicted columns).
+  int iterations_last_step() const { return iterations_; }
+  // Model floating-point operations of one full act() (all iterations, for reports).
   double model_flops_per_step() const;
 
  private:
-  void sample_actions(const state::Action& executing);
-  // Rolls candidates [c0, c0 + cols) through all H steps into points_.
-  void roll_out(Eigen::Index c0, Eigen::Index cols);
-
-  std::unique_ptr<MotionModel> model_;
   MpcSettings settings_;
-  SplitMix64 rng_;
-  std::vector<Matrix> actions_;       // H matrices of 2 x N
-  Matrix state_a_, state_b_;          // state_dim x N (ping-pong)
-  Matrix delta_;                      // state_dim x N
-  Matrix state1_, action1_, delta1_;  // single-column first step (fix_first_action)
-  RolloutPoints points_;
+  RolloutEngine engine_;
+  std::unique_ptr<Sampler> sampler_;
+  CriticSet critics_;
+  ActionSet actions_;  // H matrices of 2 x N
   CandidateCosts costs_;
+  CandidateCosts plan_costs_;  // of a plan rolled out alone
+  std::vector<state::Action> plan_;
+  ActionSet plan_actions_;  // plan_ as H matrices of 2 x 1, for the critics
   Eigen::Index best_ = 0;
-  Eigen::Index chunk_ = 0;  // columns per model call (N without a budget)
+  int iterations_ = 0;
 };
+
+// The sampler `name` ("rs", "cem", "mppi") for these settings. Throws std::invalid_argument for an
+// unknown name (listing the known ones) or bad settings.
+std::unique_ptr<Sampler> make_sampler(const std::string& name, const MpcSettings& settings);
+// SamplingMpc with the sampler `name`.
+std::unique_ptr<SamplingMpc> make_sampling_mpc(const std::string& name,
+                                               std::unique_ptr<MotionModel> model,
+                                               const MpcSettings& settings);
+// The paper's random-shooting MPC (sampler "rs").
+std::unique_ptr<SamplingMpc> make_random_shooting_mpc(std::unique_ptr<MotionModel> model,
+                                                      const MpcSettings& settings = {});
 
 }  // namespace roachlab::planning

@@ -1,0 +1,101 @@
+#include "roachlab/planning/registry.hpp"
+
+#include <stdexcept>
+
+namespace roachlab::planning {
+
+namespace {
+
+std::unique_ptr<MotionModel> motion_model(const ControllerConfig& c, const char* name) {
+  if (c.model == nullptr)
+    throw std::invalid_argument(std::string("controller '") + name +
+                                "' needs a dynamics model (train one: docs/learning.md)");
+  return std::make_unique<LearnedMotionModel>(*c.model, c.model_options);
+}
+
+template <const char* kName>
+std::unique_ptr<Controller> make_sampling(const ControllerConfig& c) {
+  return make_sampling_mpc(kName, motion_model(c, kName), c.mpc);
+}
+
+constexpr char kRs[] = "rs";
+constexpr char kCem[] = "cem";
+constexpr char kMppi[] = "mppi";
+
+std::unique_ptr<Controller> make_diff(const ControllerConfig& c) {
+  return std::make_unique<DifferentialDrive>(c.diff);
+}
+std::unique_ptr<Controller> make_explore(const ControllerConfig& c) {
+  return std::make_unique<Explore>(c.explore);
+}
+std::unique_ptr<Controller> make_stop(const ControllerConfig&) {
+  return std::make_unique<StopController>();
+}
+
+}  // namespace
+
+const std::vector<ControllerEntry>& controller_table() {
+  static const std::vector<ControllerEntry> table{
+      {kRs, "random-shooting MPC (the paper's)", true, &make_sampling<kRs>},
+      {kCem, "cross-entropy-method MPC, warm-started", true, &make_sampling<kCem>},
+      {kMppi, "MPPI, correlated noise, warm-started", true, &make_sampling<kMppi>},
+      {"diff", "differential drive (the paper's baseline)", false, &make_diff},
+      {"explore", "random exploration (data collection)", false, &make_explore},
+      {"stop", "legs stopped", false, &make_stop},
+  };
+  return table;
+}
+
+std::vector<std::string> controller_names() {
+  std::vector<std::string> names;
+  for (const auto& e : controller_table())
+    names.emplace_back(e.name);
+  return names;
+}
+
+std::string controller_names_joined() {
+  std::string s;
+  for (const auto& e : controller_table())
+    s += (s.empty() ? "" : ", ") + std::string(e.name);
+  return s;
+}
+
+const ControllerEntry& controller_entry(const std::string& name) {
+  for (const auto& e : controller_table())
+    if (name == e.name)
+      return e;
+  throw std::invalid_argument("unknown controller '" + name + "' (" + controller_names_joined() +
+                              ")");
+}
+
+std::unique_ptr<Controller> make_controller(const std::string& name,
+                                            const ControllerConfig& config) {
+  return controller_entry(name).make(config);
+}
+
+bool is_sampling_planner(const std::string& name) {
+  return name == kRs || name == kCem || name == kMppi;
+}
+
+MpcSettings tuned_mpc_settings(const std::string& name) {
+  if (!is_sampling_planner(name))
+    throw std::invalid_argument("'" + name + "' is not a sampling planner (rs, cem, mppi)");
+  MpcSettings s;
+  s.fix_first_action = true;
+  s.horizon = 10;
+  s.critics.heading_lookahead = 0.2;
+  if (name == kRs) {
+    s.samples = 500;
+    s.horizon = 5;
+  } else if (name == kCem) {
+    s.samples = 125;
+    s.cem.iterations = 4;
+    s.cem.elites = 12;
+  } else {
+    s.samples = 250;
+    s.mppi.iterations = 2;
+  }
+  return s;
+}
+
+}  // namespace roachlab::planning
