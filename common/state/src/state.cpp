@@ -97,7 +97,17 @@ double yaw_of(const State& s) {
 
 std::optional<State> StateAssembler::update(const PoseSample& pose,
                                             const TelemetrySample& telemetry) {
-  if (!pose.valid || !std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.z)) {
+  const bool finite_pose = std::isfinite(pose.t) && std::isfinite(pose.x) &&
+                           std::isfinite(pose.y) && std::isfinite(pose.z) &&
+                           std::isfinite(pose.qx) && std::isfinite(pose.qy) &&
+                           std::isfinite(pose.qz) && std::isfinite(pose.qw);
+  const bool finite_telemetry =
+      std::isfinite(telemetry.t) && std::isfinite(telemetry.crank_left_rad) &&
+      std::isfinite(telemetry.crank_right_rad) && std::isfinite(telemetry.gyro_x) &&
+      std::isfinite(telemetry.gyro_y) && std::isfinite(telemetry.gyro_z) &&
+      std::isfinite(telemetry.bemf_left_v) && std::isfinite(telemetry.bemf_right_v) &&
+      std::isfinite(telemetry.battery_v);
+  if (!pose.valid || !finite_pose || !finite_telemetry) {
     previous_.reset();  // differences across a tracking gap would be wrong
     return std::nullopt;
   }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace {
 using namespace roachlab::state;
@@ -88,6 +89,24 @@ TEST(State, InvalidPoseGivesNoStateAndRestartsTheDifferences) {
   const auto s = as.update(pose(0.2, 1, 1, 0), tele(0.2, 2, 2));
   ASSERT_TRUE(s);
   EXPECT_EQ((*s)[kVx], 0.0);  // no difference across the gap
+}
+
+TEST(State, NonFiniteValuesGiveNoStateAndRestartTheDifferences) {
+  StateAssembler as;
+  ASSERT_TRUE(as.update(pose(0, 0, 0, 0), tele(0, 0, 0)));
+  TelemetrySample bad_gyro = tele(0.1, 1, 1);
+  bad_gyro.gyro_z = std::nan("");
+  EXPECT_FALSE(as.update(pose(0.1, 0.1, 0, 0), bad_gyro));
+  PoseSample bad_quaternion = pose(0.2, 0.2, 0, 0);
+  bad_quaternion.qw = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(as.update(bad_quaternion, tele(0.2, 2, 2)));
+  TelemetrySample bad_time = tele(0.3, 3, 3);
+  bad_time.t = std::nan("");
+  EXPECT_FALSE(as.update(pose(0.3, 0.3, 0, 0), bad_time));
+  const auto s = as.update(pose(0.4, 0.4, 0, 0), tele(0.4, 4, 4));
+  ASSERT_TRUE(s);
+  EXPECT_EQ((*s)[kVx], 0.0);
+  EXPECT_EQ((*s)[kCrankRateL], 0.0);
 }
 
 TEST(State, NamesAndGroups) {

@@ -94,7 +94,8 @@ struct TelemetrySample {
 // the previous command; the real lab logs pair them the same way.
 class StateAssembler {
  public:
-  // Returns the state, or nothing if the pose is invalid (the caller must not plan on it).
+  // Returns the state, or nothing if the pose is invalid (not tracked) or any value of either
+  // sample is not finite (the caller must not plan on it; the next state has zero rates).
   std::optional<State> update(const PoseSample& pose, const TelemetrySample& telemetry);
   void reset() { previous_.reset(); }
 
