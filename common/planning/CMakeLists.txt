@@ -1,8 +1,10 @@
 # roachlab_planning: paths, the paper's path cost, controllers (random-shooting MPC, differential
-# drive, exploration, stop) and the lockstep closed-loop runner against the simulator. Pure
-# library: no DDS, no process-level I/O except waypoint files at paths the caller gives.
+# drive, exploration, stop), the closed-loop step shared by the runner and the planner service,
+# and the lockstep closed-loop runner against the simulator. Pure library: no DDS, no
+# process-level I/O except waypoint files at paths the caller gives.
 add_library(roachlab_planning STATIC
   src/baselines.cpp
+  src/closed_loop.cpp
   src/controller.cpp
   src/cost.cpp
   src/motion_model.cpp

@@ -71,6 +71,17 @@ ArenaBounds arena_bounds(const sim::ArenaConfig& a) {
   return {-hx, hx, -hy, hy};
 }
 
+ClosedLoopSettings closed_loop_settings(const RunSettings& settings) {
+  ClosedLoopSettings c;
+  c.follow_path = true;
+  c.finish_tolerance = settings.finish_tolerance;
+  c.stop_when_finished = settings.stop_when_finished;
+  c.arena = settings.arena;
+  c.arena_margin = settings.arena_margin;
+  c.max_steps = settings.max_steps;
+  return c;
+}
+
 RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Task& task,
                           const RunSettings& settings) {
   if (settings.max_steps < 0 || settings.settle_steps < 0 || !(settings.control_period > 0.0))
@@ -81,15 +92,20 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
   RunResult r;
   sim.reset(settings.sim_seed, settings.start);
   controller.reset();
-  state::StateAssembler assembler;
+  // The same per-step code as the planner service; in lockstep every sample is fresh (age 0).
+  ClosedLoopStep loop(closed_loop_settings(settings));
+  loop.set_task(task);
   SimTelemetryConverter telemetry(settings.scales);
-  PathTracker tracker(task.path, settings.finish_tolerance);
+  auto inputs = [&](const sim::GroundTruth& truth, const sim::RobotTelemetry& raw) {
+    LoopInputs in;
+    in.pose = pose_from_ground_truth(truth);
+    in.telemetry = telemetry.convert(raw);
+    return in;
+  };
   r.states.reserve(static_cast<std::size_t>(settings.max_steps) + 1);
-  r.trajectory.reserve(r.states.capacity());
 
   for (int k = 0; k < settings.settle_steps; ++k) {
-    assembler.update(pose_from_ground_truth(sim.ground_truth()),
-                     telemetry.convert(sim.telemetry()));
+    loop.assemble(inputs(sim.ground_truth(), sim.telemetry()));
     sim.stop_motors();
     sim.advance(settings.control_period);
   }
@@ -106,26 +122,21 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
   for (int step = 0;; ++step) {
     const sim::GroundTruth truth = sim.ground_truth();
     r.diverged = r.diverged || truth.diverged;
-    const auto s = assembler.update(
-        pose_from_ground_truth(truth),
-        telemetry.convert(settings.telemetry_from_last_command ? reply : sim.telemetry()));
-    if (!s)
-      throw std::logic_error("runner: the simulator pose was rejected");
-    r.states.push_back(*s);
-    r.trajectory.push_back({(*s)[state::kX], (*s)[state::kY], state::yaw_of(*s)});
-    tracker.update((*s)[state::kX], (*s)[state::kY]);
-    r.segments.push_back(tracker.segment());
-    if (tracker.finished())
-      r.finished = true;
-    if (settings.arena &&
-        off_arena(*settings.arena, (*s)[state::kX], (*s)[state::kY], settings.arena_margin))
-      r.left_arena = true;
-    if ((r.finished && settings.stop_when_finished) || r.left_arena || step >= settings.max_steps ||
-        r.diverged)
+    const LoopStep s =
+        loop.step(inputs(truth, settings.telemetry_from_last_command ? reply : sim.telemetry()));
+    if (is_input_fault(s.reason))
+      throw std::logic_error("runner: the simulator's state was rejected (" + to_string(s.reason) +
+                             ")");
+    r.states.push_back(s.state);
+    r.segments.push_back(s.segment);
+    r.finished = r.finished || s.finished;
+    r.left_arena = r.left_arena || s.off_arena;
+    r.stop_reason = s.reason;
+    if (!s.plan() || r.diverged)
       break;
 
-    in.state = *s;
-    in.segment = tracker.segment();
+    in.state = s.state;
+    in.segment = s.segment;
     in.step = step;
     in.executing = settings.command_latency ? pending : executing;
     const auto t0 = std::chrono::steady_clock::now();
@@ -155,7 +166,8 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
     ++r.steps;
   }
   sim.stop_motors();
-  r.cost = executed_path_cost(task.path, r.trajectory, task.weights);
+  r.trajectory = loop.executed();
+  r.cost = loop.executed_cost();
   return r;
 }
 

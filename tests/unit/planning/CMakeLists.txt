@@ -12,3 +12,8 @@ roachlab_add_gtest(planning_baselines_test SOURCES test_baselines.cpp LIBS ${pla
 # (about 5 s in all).
 roachlab_add_gtest(planning_runner_test SOURCES test_runner.cpp LIBS ${planning_test_libs}
                    LABELS unit TIMEOUT 60)
+# The closed-loop step (stop reasons, gating, executed trajectory) and the runner driving it; the
+# topic conversion shared by the planner and the recorder, fed hand-built and simulator-recorded
+# topic sequences (a few seconds: two short simulator runs each).
+roachlab_add_gtest(planning_closed_loop_test SOURCES test_closed_loop.cpp LIBS ${planning_test_libs}
+                   LABELS unit TIMEOUT 60)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "roachlab/planning/baselines.hpp"
+#include "roachlab/planning/closed_loop.hpp"
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
 #include "roachlab/planning/motion_model.hpp"

@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "roachlab/planning/closed_loop.hpp"
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
 #include "roachlab/sim/simulator.hpp"
@@ -69,13 +70,20 @@ struct RunResult {
   bool finished = false;  // reached the end of the path
   bool left_arena = false;
   bool diverged = false;  // the physics reported a blow-up
+  // Why the loop ended: kPathFinished, kLeftArena or kStepLimit; kNone when it ended because
+  // the physics diverged.
+  StopReason stop_reason = StopReason::kNone;
 };
 
 // Resets the simulator (settings.sim_seed, settings.start) and the controller, then runs until
 // the path is finished (if stop_when_finished), the robot leaves the arena, or max_steps.
-// Stops the motors at the end.
+// Stops the motors at the end. Each step is a ClosedLoopStep (closed_loop.hpp), the planner
+// service's per-step code, fed the simulator's samples with age 0.
 RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Task& task,
                           const RunSettings& settings = {});
+
+// The ClosedLoopStep settings of a run (finish, arena, step limit; input limits default).
+ClosedLoopSettings closed_loop_settings(const RunSettings& settings);
 
 // The live system's conversions, exposed for tools and tests.
 state::PoseSample pose_from_ground_truth(const sim::GroundTruth& truth);
