@@ -34,13 +34,24 @@ double age_s(std::int64_t then_ns, std::int64_t now_ns) {
   return (now_ns - then_ns) * 1e-9;
 }
 
+planning::ClosedLoopSettings loop_settings(const PlannerConfig& c) {
+  planning::ClosedLoopSettings s;
+  s.inputs = c.inputs;
+  s.follow_path = c.mode != "explore";
+  s.arena = c.arena;
+  if (c.max_steps > 0)
+    s.max_steps = c.max_steps;
+  return s;
+}
+
 }  // namespace
 
 PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant,
                          PlannerConfig config)
     : app_(app),
       config_(std::move(config)),
-      status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())) {
+      status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())),
+      loop_(loop_settings(config_)) {
   if (!(config_.release_s >= 0.0) || config_.release_s >= 1.0 / config_.rate_hz)
     throw std::invalid_argument("--release-ms must be >= 0 and shorter than the period (1/rate)");
   release_ =
@@ -167,33 +178,29 @@ bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pos
   task.path = planning::Path(pts);
   task.weights = {spec.weights().perpendicular(), spec.weights().forward(),
                   spec.weights().heading()};
-  task_ = task;
-  tracker_.emplace(task_->path);
-  finished_ = false;
-  executed_.clear();
-  cost_reported_ = false;
+  loop_.set_task(std::move(task));
   log::info("path '", spec.name(), "' revision ", spec.revision(), ": ", pts.size(), " waypoints");
   return true;
 }
 
 void PlannerNode::report_executed_cost(const char* why) {
-  if (cost_reported_ || !task_ || executed_.size() < 2)
+  const auto& executed = loop_.executed();
+  if (loop_.task() == nullptr || executed.size() < 2)
     return;
-  cost_reported_ = true;
-  const auto cost = planning::executed_path_cost(task_->path, executed_, task_->weights);
-  log::info("path ", why, " after ", executed_.size(), " steps: the paper's cost ", cost.mean(),
+  const auto cost = loop_.executed_cost();
+  log::info("path ", why, " after ", executed.size(), " steps: the paper's cost ", cost.mean(),
             " per point");
   // The cost can be negative (the progress term rewards moving forward): counters are unsigned,
   // so the value is the two's complement of the signed milli-cost (read it back as int64).
   const auto milli = static_cast<std::int64_t>(std::llround(cost.mean() * 1000.0));
   status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(milli));
-  status_.set("executed_steps", executed_.size());
+  status_.set("executed_steps", executed.size());
   if (!config_.plot_file.empty()) {
     try {
       char title[96];
       std::snprintf(title, sizeof title, "planner %s, %s path: cost %.3f per point (%zu steps)",
-                    config_.mode.c_str(), config_.path.c_str(), cost.mean(), executed_.size());
-      experiments::plot_paths(task_->path, {{executed_, ""}}, config_.plot_file, title);
+                    config_.mode.c_str(), config_.path.c_str(), cost.mean(), executed.size());
+      experiments::plot_paths(loop_.task()->path, {{executed, ""}}, config_.plot_file, title);
       log::info("plot: ", config_.plot_file);
     } catch (const std::exception& e) {
       // A plot that cannot be written must not stop the control loop.
@@ -202,14 +209,15 @@ void PlannerNode::report_executed_cost(const char* why) {
   }
 }
 
-void PlannerNode::send(const state::Action& action, bool stop, const std::string& reason,
+void PlannerNode::send(const state::Action& action, bool stop, planning::StopReason reason,
                        std::int64_t input_time_ns) {
   // Every command of a step (planned or stop) leaves at the step's release time: evenly spaced
   // commands. A stop waits at most release_s too, which is small against the 200 ms pose-age
   // limit and the commands' expiry. A shutdown cuts the wait short.
   if (Clock::now() < release_at_)
     app_.sleep_until(release_at_);
-  if (!stop && input_time_ns > 0 && age_s(input_time_ns, wall_now_ns()) > config_.max_pose_age_s) {
+  if (!stop && input_time_ns > 0 &&
+      age_s(input_time_ns, wall_now_ns()) > config_.inputs.max_pose_age_s) {
     // Planned from a pose that is too old by now (the process stalled after reading it): never
     // send a stale plan; the next step plans from fresh inputs.
     ++status_.counter("stale_commands_dropped");
@@ -228,21 +236,22 @@ void PlannerNode::send(const state::Action& action, bool stop, const std::string
   command_writer_->write(c);
   executing_ = stop ? state::Action{0.0, 0.0} : action;
   if (stop && reason != stop_reason_) {
-    log::warn("stopping the robot: ", reason);
-    status_.set_error(reason);
+    const std::string text = planning::to_string(reason, config_.inputs);
+    log::warn("stopping the robot: ", text);
+    status_.set_error(text);
   }
-  stop_reason_ = stop ? reason : "";
+  stop_reason_ = stop ? reason : planning::StopReason::kNone;
 }
 
 void PlannerNode::publish_status(const planning::ControlOutput* out, bool active,
-                                 const std::string& reason, double pose_age, double telemetry_age,
+                                 planning::StopReason reason, double pose_age, double telemetry_age,
                                  double features_age) {
   roach::PlannerStatus s;
   s.robot_id(config_.robot_id);
   s.mode(mode_of(config_.mode));
   s.step(sequence_);
   s.active(active);
-  s.stop_reason(reason.substr(0, 128));
+  s.stop_reason(planning::to_string(reason, config_.inputs).substr(0, 128));
   if (out != nullptr) {
     for (const auto& a : out->sequence) {
       if (s.best_actions().size() >= 16)
@@ -270,7 +279,8 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
     s.planning_time_s(static_cast<float>(out->planning_seconds));
     s.candidates(static_cast<std::uint32_t>(out->candidates));
   }
-  s.path_segment(tracker_ ? static_cast<std::uint32_t>(tracker_->segment()) : 0u);
+  const planning::PathTracker* tracker = loop_.tracker();
+  s.path_segment(tracker != nullptr ? static_cast<std::uint32_t>(tracker->segment()) : 0u);
   s.pose_age_s(static_cast<float>(pose_age));
   s.telemetry_age_s(static_cast<float>(telemetry_age));
   s.features_age_s(static_cast<float>(features_age));
@@ -279,6 +289,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
 }
 
 void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
+  using planning::StopReason;
   release_at_ = tick + release_;
   Inputs in;
   {
@@ -286,118 +297,68 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
     in = inputs_;
   }
   const std::int64_t now = wall_now_ns();
-  const double pose_age = in.pose ? age_s(in.pose->receive_time_ns(), now) : -1.0;
-  const double tele_age = in.telemetry ? age_s(in.telemetry->gateway_receive_time_ns(), now) : -1.0;
+  // The one conversion of the topics (the recorder's too): telemetry on the robot's clock.
+  const planning::LoopInputs inputs = converter_.inputs(in.pose, in.telemetry, now);
+  const double pose_age = inputs.pose ? inputs.pose_age_s : -1.0;
+  const double tele_age = inputs.telemetry ? inputs.telemetry_age_s : -1.0;
   const double feat_age = in.features ? age_s(in.features->capture_time_ns(), now) : -1.0;
-  auto stop = [&](const std::string& reason) {
+  auto stop = [&](StopReason reason) {
     send({0.0, 0.0}, true, reason);
     publish_status(nullptr, false, reason, pose_age, tele_age, feat_age);
     ++status_.counter("stopped_steps");
     // A stop for stale or invalid inputs after the path started (and before it ended) breaks
     // the run: the robot stood still while the path's clock ran on.
-    if (!executed_.empty() && !cost_reported_ &&
-        (reason == "pose older than 200 ms" || reason == "mocap tracking invalid" ||
-         reason == "telemetry too old" || reason == "state not available"))
+    if (planning::is_input_fault(reason) && loop_.run_in_progress())
       ++status_.counter("interrupted_steps");
   };
 
   if (config_.mode == "stop")
-    return stop("mode stop");
-  if (!in.pose)
-    return stop("no pose yet");
-  if (pose_age > config_.max_pose_age_s)
-    return stop("pose older than 200 ms");
-  if (!in.pose->tracking_valid())
-    return stop("mocap tracking invalid");
-  if (!in.telemetry)
-    return stop("no telemetry yet");
-  if (tele_age > config_.max_telemetry_age_s)
-    return stop("telemetry too old");
+    return stop(StopReason::kModeStop);
 
-  // State: pose time = receive time; telemetry time = the robot's clock, unwrapped.
-  const auto& p = *in.pose;
-  const auto& t = *in.telemetry;
-  if (t.robot_time_us() < last_robot_time_)
-    ++robot_time_wraps_;
-  last_robot_time_ = t.robot_time_us();
-  state::PoseSample ps;
-  ps.t = p.receive_time_ns() * 1e-9;
-  ps.x = p.position_m().x();
-  ps.y = p.position_m().y();
-  ps.z = p.position_m().z();
-  ps.qx = p.orientation().x();
-  ps.qy = p.orientation().y();
-  ps.qz = p.orientation().z();
-  ps.qw = p.orientation().w();
-  state::TelemetrySample ts;
-  ts.t = (static_cast<double>(robot_time_wraps_) * 4294967296.0 + t.robot_time_us()) * 1e-6;
-  ts.crank_left_rad = t.crank_angle_left_rad();
-  ts.crank_right_rad = t.crank_angle_right_rad();
-  ts.gyro_x = t.gyro_rad_s().x();
-  ts.gyro_y = t.gyro_rad_s().y();
-  ts.gyro_z = t.gyro_rad_s().z();
-  ts.bemf_left_v = t.bemf_left_v();
-  ts.bemf_right_v = t.bemf_right_v();
-  ts.battery_v = t.battery_v();
-  const auto s = assembler_.update(ps, ts);
-  if (!s)
-    return stop("state not available");
-
-  // The path: a PathSpec (new revision) replaces the current one; relative paths start here.
-  const planning::Pose2 here{(*s)[state::kX], (*s)[state::kY], state::yaw_of(*s)};
-  if (in.path && (!have_path_revision_ || in.path->revision() != path_revision_)) {
-    have_path_revision_ = true;
-    path_revision_ = in.path->revision();
-    if (!set_task_from(*in.path, here))
-      status_.set_error("PathSpec with fewer than 2 waypoints");
-  }
-  if (!task_ && config_.mode != "explore" && config_.path != "none") {
-    if (!config_.waypoints_file.empty()) {
-      roach::PathSpec spec;
-      spec.name(config_.waypoints_file.substr(0, 32));
-      spec.relative_to_start(true);
-      for (const auto& w : planning::read_waypoints(config_.waypoints_file)) {
-        roach::Point2 q;
-        q.x(w.x * config_.path_scale);
-        q.y(w.y * config_.path_scale);
-        spec.waypoints().push_back(q);
+  // Gating and state assembly; then the path (relative paths start at this pose); then
+  // tracking, finish, arena and step limit: the lockstep runner's per-step code.
+  const planning::AssembledState assembled = loop_.assemble(inputs);
+  if (assembled.ok()) {
+    const planning::Pose2& here = assembled.pose;
+    if (in.path && (!have_path_revision_ || in.path->revision() != path_revision_)) {
+      have_path_revision_ = true;
+      path_revision_ = in.path->revision();
+      if (!set_task_from(*in.path, here))
+        status_.set_error("PathSpec with fewer than 2 waypoints");
+    }
+    if (loop_.task() == nullptr && config_.mode != "explore" && config_.path != "none") {
+      if (!config_.waypoints_file.empty()) {
+        roach::PathSpec spec;
+        spec.name(config_.waypoints_file.substr(0, 32));
+        spec.relative_to_start(true);
+        for (const auto& w : planning::read_waypoints(config_.waypoints_file)) {
+          roach::Point2 q;
+          q.x(w.x * config_.path_scale);
+          q.y(w.y * config_.path_scale);
+          spec.waypoints().push_back(q);
+        }
+        const auto wts = planning::default_weights(planning::PathKind::kCustom);
+        spec.weights().perpendicular(static_cast<float>(wts.fp));
+        spec.weights().forward(static_cast<float>(wts.ff));
+        spec.weights().heading(static_cast<float>(wts.fh));
+        set_task_from(spec, here);
+      } else {
+        const auto kind = planning::path_kind_from_name(config_.path);
+        loop_.set_task(planning::make_task(*kind, here, config_.path_scale));
+        log::info("path ", config_.path, " from (", here.x, ", ", here.y, ", ", here.yaw, ")");
       }
-      const auto wts = planning::default_weights(planning::PathKind::kCustom);
-      spec.weights().perpendicular(static_cast<float>(wts.fp));
-      spec.weights().forward(static_cast<float>(wts.ff));
-      spec.weights().heading(static_cast<float>(wts.fh));
-      set_task_from(spec, here);
-    } else {
-      const auto kind = planning::path_kind_from_name(config_.path);
-      task_ = planning::make_task(*kind, here, config_.path_scale);
-      tracker_.emplace(task_->path);
-      log::info("path ", config_.path, " from (", here.x, ", ", here.y, ", ", here.yaw, ")");
     }
   }
-  if (config_.mode != "explore") {
-    if (!task_)
-      return stop("waiting for a path");
-    tracker_->update(here.x, here.y);
-    if (tracker_->finished()) {
-      if (!finished_)
-        report_executed_cost("finished");
-      finished_ = true;
-      return stop("path finished");
-    }
-  }
-  if (planning::off_arena(config_.arena, here.x, here.y))
-    return stop("robot left the arena");
-  if (config_.max_steps > 0 && static_cast<int>(executed_.size()) >= config_.max_steps) {
-    report_executed_cost("step limit");
-    return stop("step limit");
-  }
-  if (task_)
-    executed_.push_back(here);
+  const planning::LoopStep checked = loop_.check(assembled);
+  if (checked.run_ended)
+    report_executed_cost(checked.reason == StopReason::kPathFinished ? "finished" : "step limit");
+  if (!checked.plan())
+    return stop(checked.reason);
 
   planning::ControlInput input;
-  input.state = *s;
-  input.task = task_ ? &*task_ : nullptr;
-  input.segment = tracker_ ? tracker_->segment() : 0;
+  input.state = checked.state;
+  input.task = loop_.task();
+  input.segment = checked.segment;
   input.executing = executing_;
   input.step = step_index;
   if (conditioning_dim_ > 0) {
@@ -418,8 +379,8 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
   }
   planning::ControlOutput out;
   controller_->act(input, out);
-  send(out.action, false, "", p.receive_time_ns());
-  publish_status(&out, true, "", pose_age, tele_age, feat_age);
+  send(out.action, false, StopReason::kNone, in.pose->receive_time_ns());
+  publish_status(&out, true, StopReason::kNone, pose_age, tele_age, feat_age);
   ++status_.counter("planning_steps");
   status_.set("planning_us_last", static_cast<std::uint64_t>(out.planning_seconds * 1e6));
   if (config_.mode == "mpc" && out.candidates < config_.mpc.samples)
@@ -454,10 +415,9 @@ void PlannerNode::run() {
     if (Clock::now() - last_status > std::chrono::seconds(1)) {
       // Stopped for safety (stale or invalid inputs, off the arena) is DEGRADED; stopped because
       // the path is done or no path was given is normal operation.
-      const bool normal = stop_reason_.empty() || stop_reason_ == "path finished" ||
-                          stop_reason_ == "mode stop" || stop_reason_ == "waiting for a path" ||
-                          stop_reason_ == "step limit";
-      status_.set_state(normal ? roach::SERVICE_RUNNING : roach::SERVICE_DEGRADED, stop_reason_);
+      const bool normal = planning::is_normal_stop(stop_reason_);
+      status_.set_state(normal ? roach::SERVICE_RUNNING : roach::SERVICE_DEGRADED,
+                        planning::to_string(stop_reason_, config_.inputs));
       status_.set("offered_deadline_misses", command_writer_->counters().deadline_missed.load());
       status_.publish();
       last_status = Clock::now();
@@ -467,7 +427,7 @@ void PlannerNode::run() {
       break;
   }
   release_at_ = Clock::now();
-  send({0.0, 0.0}, true, "planner shutting down");
+  send({0.0, 0.0}, true, planning::StopReason::kShuttingDown);
   status_.set("offered_deadline_misses", command_writer_->counters().deadline_missed.load());
   status_.set_state(roach::SERVICE_STOPPING);
 }

@@ -3,8 +3,10 @@
 // MotorCommand (with an expiry) and PlannerStatus.
 //
 // Threads: DDS listener threads only store the newest sample of each input under a mutex; the
-// service's main thread (run()) owns the state assembler, the path tracker and the controller,
-// runs one planning step per period and is the only writer of commands.
+// service's main thread (run()) owns the closed-loop step (input gating, state assembly, path
+// tracking and checks: planning::ClosedLoopStep, the lockstep runner's per-step code too) and the
+// controller, runs one planning step per period and is the only writer of commands. The service
+// itself keeps the DDS I/O, the timing and the release.
 #pragma once
 
 #include <chrono>
@@ -16,11 +18,13 @@
 #include "roachlab/dds/participant.hpp"
 #include "roachlab/dds/status_reporter.hpp"
 #include "roachlab/planning/baselines.hpp"
+#include "roachlab/planning/closed_loop.hpp"
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
 #include "roachlab/planning/mpc.hpp"
 #include "roachlab/runtime/service_app.hpp"
 #include "roachlab/state/state.hpp"
+#include "roachlab/topic_inputs/topic_inputs.hpp"
 
 namespace roachlab::plannersvc {
 
@@ -38,8 +42,7 @@ struct PlannerConfig {
   // input-to-command delay and evenly spaced commands whatever the step's planning time (0: send
   // as soon as planned). Stops keep the same spacing.
   double release_s = 0.015;
-  double max_pose_age_s = 0.2;
-  double max_telemetry_age_s = 0.35;
+  planning::InputLimits inputs{};  // pose / telemetry staleness (the recorder's too)
   double max_features_age_s = 0.3;
   planning::ArenaBounds arena{};
   planning::MpcSettings mpc{};
@@ -68,9 +71,9 @@ class PlannerNode {
   bool wait_for_tick(std::chrono::steady_clock::time_point& next,
                      std::chrono::steady_clock::duration period);
   void step(std::int64_t step_index, std::chrono::steady_clock::time_point tick);
-  void send(const state::Action& action, bool stop, const std::string& reason,
+  void send(const state::Action& action, bool stop, planning::StopReason reason,
             std::int64_t input_time_ns = 0);
-  void publish_status(const planning::ControlOutput* out, bool active, const std::string& reason,
+  void publish_status(const planning::ControlOutput* out, bool active, planning::StopReason reason,
                       double pose_age, double telemetry_age, double features_age);
   bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);
   void report_executed_cost(const char* why);
@@ -90,9 +93,8 @@ class PlannerNode {
 
   std::unique_ptr<planning::Controller> controller_;
   int conditioning_dim_ = 0;
-  state::StateAssembler assembler_;
-  std::optional<planning::Task> task_;
-  std::optional<planning::PathTracker> tracker_;
+  topic_inputs::TopicSampleConverter converter_;
+  planning::ClosedLoopStep loop_;  // the task, its tracker and the executed trajectory
   std::uint32_t path_revision_ = 0;
   bool have_path_revision_ = false;
   learning::Vector last_features_;
@@ -100,12 +102,7 @@ class PlannerNode {
   std::chrono::steady_clock::duration release_{};       // config_.release_s
   std::chrono::steady_clock::time_point release_at_{};  // this step's commands leave then
   std::uint32_t sequence_ = 0;
-  std::uint32_t robot_time_wraps_ = 0;
-  std::uint32_t last_robot_time_ = 0;
-  std::vector<planning::Pose2> executed_;  // the robot's poses while following this path
-  bool cost_reported_ = false;
-  std::string stop_reason_;
-  bool finished_ = false;
+  planning::StopReason stop_reason_ = planning::StopReason::kNone;  // of the last command sent
 };
 
 }  // namespace roachlab::plannersvc

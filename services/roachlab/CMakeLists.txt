@@ -4,5 +4,6 @@ add_executable(roachlab main.cpp experiments_verb.cpp learning_verbs.cpp monitor
 target_compile_definitions(roachlab PRIVATE ROACHLAB_VERSION="${PROJECT_VERSION}")
 target_include_directories(roachlab SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(roachlab PRIVATE roachlab_runtime roachlab_data roachlab_planning
+                                       roachlab_topic_inputs
                                        roachlab_experiments roachlab_monitor
                                        ${OpenCV_LIBS} roachlab_warnings)

@@ -1,8 +1,9 @@
 // `roachlab record`: the live-topics recorder. It assembles the 24-value state at 10 Hz from the
-// newest RigidBodyPose and RobotTelemetry exactly as the planner does, pairs it with the command
-// being executed (the newest MotorCommand), and writes rollouts of --steps steps with the
-// crash-safe DatasetWriter, so the same dataset comes from the real lab or the simulator (the
-// planner's explore mode drives the robot meanwhile).
+// newest RigidBodyPose and RobotTelemetry with the planner's own conversion, input limits and
+// state assembly (topic_inputs::RecorderStep), pairs it with the command being executed (the
+// newest MotorCommand), and writes rollouts of --steps steps with the crash-safe DatasetWriter,
+// so the same dataset comes from the real lab or the simulator (the planner's explore mode drives
+// the robot meanwhile).
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -12,7 +13,8 @@
 #include "roachlab/core/time.hpp"
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/dds/participant.hpp"
-#include "roachlab/state/state.hpp"
+#include "roachlab/planning/closed_loop.hpp"
+#include "roachlab/topic_inputs/topic_inputs.hpp"
 
 namespace roachlab::cli {
 namespace {
@@ -76,10 +78,10 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
                                           command = c;
                                       });
 
-  state::StateAssembler assembler;
+  // The planner's staleness limits (planning::InputLimits defaults, as PlannerConfig::inputs).
+  topic_inputs::RecorderStep recorder(planning::InputLimits{}, o.feature_dim);
   int rollout = 0, step = 0, skipped = 0;
   bool open = false;
-  bool seeded = false;
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / o.rate_hz));
   auto next = std::chrono::steady_clock::now();
@@ -113,53 +115,20 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
       c = command;
     }
     const std::int64_t now = wall_now_ns();
-    const bool inputs_ok =
-        p && t && p->tracking_valid() && now - p->receive_time_ns() < 200'000'000 &&
-        now - t->gateway_receive_time_ns() < 350'000'000 &&
-        (o.feature_dim == 0 || (f && static_cast<int>(f->features().size()) == o.feature_dim));
-    if (!inputs_ok) {
+    const topic_inputs::RecorderTick tick = recorder.update(p, t, f, c, now);
+    if (tick.action == topic_inputs::RecordAction::kSkip) {
       ++skipped;
       close("inputs missing or stale");
-      assembler.reset();
-      seeded = false;
       continue;
     }
-    state::PoseSample ps;
-    ps.t = p->receive_time_ns() * 1e-9;
-    ps.x = p->position_m().x();
-    ps.y = p->position_m().y();
-    ps.z = p->position_m().z();
-    ps.qx = p->orientation().x();
-    ps.qy = p->orientation().y();
-    ps.qz = p->orientation().z();
-    ps.qw = p->orientation().w();
-    state::TelemetrySample ts;
-    ts.t = t->gateway_receive_time_ns() * 1e-9;
-    ts.crank_left_rad = t->crank_angle_left_rad();
-    ts.crank_right_rad = t->crank_angle_right_rad();
-    ts.gyro_x = t->gyro_rad_s().x();
-    ts.gyro_y = t->gyro_rad_s().y();
-    ts.gyro_z = t->gyro_rad_s().z();
-    ts.bemf_left_v = t->bemf_left_v();
-    ts.bemf_right_v = t->bemf_right_v();
-    ts.battery_v = t->battery_v();
-    const auto s = assembler.update(ps, ts);
-    if (!s)
-      continue;
-    if (!seeded) {  // the first sample after a gap only seeds the finite differences
-      seeded = true;
-      continue;
-    }
+    if (tick.action == topic_inputs::RecordAction::kSeed)
+      continue;  // the first sample after a gap only seeds the finite differences
     // The command being executed now acts during (t, t + 1]; a stale or stopping one is zero.
-    state::Action a{0.0, 0.0};
-    if (c && c->mode() == roach::DRIVE_VELOCITY && c->expiry_time_ns() > now) {
-      a = {c->left_rate_hz(), c->right_rate_hz()};
-    }
     if (!open) {
       writer.begin_rollout(rollout);
       open = true;
     }
-    writer.add_step(ns_to_s(now), step, terrain, *s, a,
+    writer.add_step(ns_to_s(now), step, terrain, tick.state, tick.command,
                     o.feature_dim > 0 ? f->features().data() : nullptr);
     if (++step >= o.steps)
       close("complete");

@@ -17,3 +17,6 @@ roachlab_add_gtest(planning_runner_test SOURCES test_runner.cpp LIBS ${planning_
 # topic sequences (a few seconds: two short simulator runs each).
 roachlab_add_gtest(planning_closed_loop_test SOURCES test_closed_loop.cpp LIBS ${planning_test_libs}
                    LABELS unit TIMEOUT 60)
+roachlab_add_gtest(planning_topic_inputs_test SOURCES test_topic_inputs.cpp
+                   LIBS ${planning_test_libs} roachlab_topic_inputs roachlab_radio
+                   LABELS unit TIMEOUT 60)
