@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
@@ -172,10 +174,19 @@ bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pos
     }
     pts.push_back({x, y});
   }
-  if (pts.size() < 2)
+  if (pts.size() < 2) {
+    status_.set_error("PathSpec with fewer than 2 waypoints");
     return false;
+  }
   planning::Task task;
-  task.path = planning::Path(pts);
+  try {
+    task.path = planning::Path(pts);
+  } catch (const std::invalid_argument& e) {
+    // A path from the network with a repeated or non-finite waypoint: keep the current task.
+    log::warn("PathSpec '", spec.name(), "' revision ", spec.revision(), " rejected: ", e.what());
+    status_.set_error(std::string("PathSpec rejected: ") + e.what());
+    return false;
+  }
   task.weights = {spec.weights().perpendicular(), spec.weights().forward(),
                   spec.weights().heading()};
   loop_.set_task(std::move(task));
@@ -323,8 +334,7 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
     if (in.path && (!have_path_revision_ || in.path->revision() != path_revision_)) {
       have_path_revision_ = true;
       path_revision_ = in.path->revision();
-      if (!set_task_from(*in.path, here))
-        status_.set_error("PathSpec with fewer than 2 waypoints");
+      set_task_from(*in.path, here);  // a bad PathSpec is reported and ignored
     }
     if (loop_.task() == nullptr && config_.mode != "explore" && config_.path != "none") {
       if (!config_.waypoints_file.empty()) {

@@ -75,6 +75,7 @@ class PlannerNode {
             std::int64_t input_time_ns = 0);
   void publish_status(const planning::ControlOutput* out, bool active, planning::StopReason reason,
                       double pose_age, double telemetry_age, double features_age);
+  // False (and the reason in the service's last error) for a path that cannot be followed.
   bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);
   void report_executed_cost(const char* why);
 

@@ -33,8 +33,8 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
 
   const std::string port = std::to_string(20000 + (getpid() + 7) % 20000);
   const std::string link = "/tmp/roachlab_loop_test_" + std::to_string(getpid()) + "/radio0";
-  auto with = [](std::vector<std::string> v) {
-    return roachlab::test::service_argv(std::move(v), kDomain);
+  auto with = [](std::vector<std::string> argv) {
+    return roachlab::test::service_argv(std::move(argv), kDomain);
   };
   ChildProcess sim(with({SIM_PATH, "--seed", "2", "--radio-link", link, "--natnet-port", port,
                          "--camera-rate", "0", "--ground-truth-rate", "20"}));

@@ -124,9 +124,14 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
     r.diverged = r.diverged || truth.diverged;
     const LoopStep s =
         loop.step(inputs(truth, settings.telemetry_from_last_command ? reply : sim.telemetry()));
-    if (is_input_fault(s.reason))
+    if (is_input_fault(s.reason)) {
+      if (r.diverged) {  // a blown-up simulation has no state to record: the run ends diverged
+        r.stop_reason = s.reason;
+        break;
+      }
       throw std::logic_error("runner: the simulator's state was rejected (" + to_string(s.reason) +
                              ")");
+    }
     r.states.push_back(s.state);
     r.segments.push_back(s.segment);
     r.finished = r.finished || s.finished;

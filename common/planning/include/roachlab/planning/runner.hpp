@@ -71,7 +71,7 @@ struct RunResult {
   bool left_arena = false;
   bool diverged = false;  // the physics reported a blow-up
   // Why the loop ended: kPathFinished, kLeftArena or kStepLimit; kNone when it ended because
-  // the physics diverged.
+  // the physics diverged (kStateNotAvailable if its pose was not finite: no final state then).
   StopReason stop_reason = StopReason::kNone;
 };
 
