@@ -76,8 +76,8 @@ struct PlannerPath {
 TEST(PlanningTopicInputs, RobotClockUnwrapsAndRestarts) {
   ti::RobotClock clock;
   EXPECT_DOUBLE_EQ(clock.seconds(4294967000u), 4294.967);
-  EXPECT_NEAR(clock.seconds(200u), 4294.967496, 1e-9);  // wrapped: 496 us later
-  EXPECT_NEAR(clock.seconds(200u), 4294.967496, 1e-9);  // the same sample again
+  EXPECT_NEAR(clock.seconds(200u), 4294.967496, 1e-9);            // wrapped: 496 us later
+  EXPECT_NEAR(clock.seconds(200u), 4294.967496, 1e-9);            // the same sample again
   EXPECT_NEAR(clock.seconds(1'000'000'200u), 5294.967496, 1e-9);  // 1000 s on
   // The robot rebooted: its clock restarted, so time goes back (no rate across it).
   EXPECT_NEAR(clock.seconds(50u), 5294.967496 - 1000.00015, 1e-9);
