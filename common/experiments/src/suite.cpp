@@ -64,12 +64,19 @@ bool wants(const SuiteSettings& s, const std::string& experiment) {
 }
 
 void validate(const SuiteSettings& s) {
-  static const std::set<std::string> known{"fig5", "table1", "table2", "fig7"};
+  static const std::set<std::string> known{"fig5", "table1",   "table2",
+                                           "fig7", "planners", "latency"};
+  const char* names = "fig5, table1, table2, fig7, planners, latency";
   if (s.experiments.empty())
-    throw std::invalid_argument("no experiment chosen (fig5, table1, table2, fig7)");
+    throw std::invalid_argument(std::string("no experiment chosen (") + names + ")");
   for (const auto& e : s.experiments)
     if (!known.count(e))
-      throw std::invalid_argument("unknown experiment '" + e + "' (fig5, table1, table2, fig7)");
+      throw std::invalid_argument("unknown experiment '" + e + "' (" + names + ")");
+  if (!(s.command_delay >= 0.0 && s.command_delay < 0.1))
+    throw std::invalid_argument("command_delay must be in [0, 0.1) s");
+  for (double w : {s.scoring.fp, s.scoring.ff, s.scoring.fh})
+    if (!(w >= 0.0) || !std::isfinite(w))
+      throw std::invalid_argument("scoring weights must be finite and >= 0");
   if (s.runs < 1)
     throw std::invalid_argument("runs must be at least 1");
   if (s.rollouts_per_terrain < 2)
@@ -178,6 +185,10 @@ std::map<std::string, Recipe> recipes(const SuiteSettings& s) {
     r["joint"] = {"naive joint model", "plain", all, R};
     r["onehot"] = {"one-hot model", "onehot", all, R};
     r["image"] = {"image-conditioned model", "image", all, R};
+  }
+  if (wants(s, "planners") || wants(s, "latency")) {
+    const std::vector<sim::Terrain> all(std::begin(kTerrains), std::end(kTerrains));
+    r["joint"] = {"naive joint model", "plain", all, R};
   }
   return r;
 }
@@ -359,7 +370,8 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
   rs.start = start;
   rs.sim_seed = key;
   rs.max_steps = steps_for(s, cell.path);
-  rs.command_latency = s.command_latency;
+  rs.command_latency = s.command_latency || cell.experiment == "latency";
+  rs.command_delay = s.command_delay;
   rs.arena = planning::arena_bounds(sc.arena);
   rs.arena_margin = 0.1;
   const planning::Task task = planning::make_task(cell.path, planning::to_pose(start));
@@ -377,7 +389,8 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
     dd.left = dd.right = bounds;
     controller = std::make_unique<planning::DifferentialDrive>(dd);
   } else {
-    const auto it = prep.models.find(cell.method.id);
+    // "joint@paper-rs": model "joint" under another planner.
+    const auto it = prep.models.find(cell.method.id.substr(0, cell.method.id.find('@')));
     if (it == prep.models.end())
       throw std::logic_error("no model '" + cell.method.id + "'");
     const SuiteModel& m = it->second;
@@ -397,15 +410,19 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
       rs.conditioning = Eigen::Map<const learning::Vector>(f.data(), static_cast<int>(f.size()));
     }
     planning::ControllerConfig cc;
-    cc.mpc = s.mpc;
+    const bool paper = cell.method.planner == "paper-rs";
+    cc.mpc = paper ? paper_random_shooting() : s.mpc;
+    if (s.smoke)
+      cc.mpc.samples = std::min(cc.mpc.samples, s.mpc.samples);
     cc.mpc.left = cc.mpc.right = bounds;
     cc.mpc.seed = key;
     cc.model = m.model.get();
-    controller = planning::make_controller(s.planner, cc);
+    controller = planning::make_controller(paper ? "rs" : s.planner, cc);
   }
   const planning::RunResult res = planning::run_closed_loop(simulator, *controller, task, rs);
   RunOutcome o;
-  o.cost = res.cost.mean();
+  // Planned with the path's weights, scored with the paper's scoring weights.
+  o.cost = planning::executed_path_cost(task.path, res.trajectory, s.scoring).mean();
   o.steps = res.steps;
   o.finished = res.finished;
   o.left_arena = res.left_arena;
@@ -498,7 +515,8 @@ std::vector<CellSpec> suite_cells(const SuiteSettings& s) {
   std::vector<CellSpec> cells;
   const auto rec = recipes(s);
   auto method = [&](const std::string& id) {
-    return id == "diff" ? Method{"diff", "differential drive"} : Method{id, rec.at(id).label};
+    return id == "diff" ? Method{"diff", "differential drive", ""}
+                        : Method{id, rec.at(id).label, ""};
   };
   const sim::Terrain C = sim::Terrain::kCarpet, S = sim::Terrain::kStyrofoam;
   const int R = s.rollouts_per_terrain;
@@ -523,6 +541,18 @@ std::vector<CellSpec> suite_cells(const SuiteSettings& s) {
         for (const std::string& id : {std::string("diff"), std::string("joint"), size_id(t, R),
                                       std::string("onehot"), std::string("image")})
           cells.push_back({"fig7", t, p, method(id), 0.0});
+  if (wants(s, "planners"))
+    for (sim::Terrain t : kTerrains)
+      for (planning::PathKind p : kPaths)
+        cells.push_back(
+            {"planners", t, p,
+             Method{"joint@paper-rs", "naive joint model, the paper's random shooting", "paper-rs"},
+             0.0});
+  if (wants(s, "latency"))
+    for (sim::Terrain t : kTerrains)
+      for (planning::PathKind p : {planning::PathKind::kStraight, planning::PathKind::kLeft})
+        for (const std::string& id : {std::string("diff"), std::string("joint")})
+          cells.push_back({"latency", t, p, method(id), 0.0});
   return cells;
 }
 
@@ -591,6 +621,72 @@ SuiteResults run_suite(const SuiteSettings& settings, const Progress& progress) 
   for (const auto& [e, sec] : busy)
     out.phase_seconds["runs:" + e + " (thread-seconds)"] = sec;
   return out;
+}
+
+planning::MpcSettings paper_random_shooting() {
+  // compute_action.py: N 500, H = 5 free actions after the one in flight, the paper's heading
+  // term, no smoothness or terminal terms.
+  planning::MpcSettings ms;
+  ms.samples = 500;
+  ms.horizon = 5;
+  ms.fix_first_action = true;
+  return ms;
+}
+
+namespace {
+
+double mean_of(const std::vector<RunOutcome>& runs) {
+  double sum = 0.0;
+  for (const auto& r : runs)
+    sum += r.cost;
+  return sum / static_cast<double>(runs.size());
+}
+
+}  // namespace
+
+PairedDifference paired_difference(
+    const std::vector<std::pair<const CellResult*, const CellResult*>>& pairs, int resamples,
+    std::uint64_t seed) {
+  if (pairs.empty() || resamples < 10)
+    throw std::invalid_argument("paired difference: no cells, or fewer than 10 resamples");
+  PairedDifference d;
+  std::vector<std::vector<double>> diffs;
+  for (const auto& [a, b] : pairs) {
+    if (a == nullptr || b == nullptr || a->runs.empty() || a->runs.size() != b->runs.size())
+      throw std::invalid_argument("paired difference: cells with different (or no) runs");
+    std::vector<double> dk;
+    for (std::size_t k = 0; k < a->runs.size(); ++k)
+      dk.push_back(a->runs[k].cost - b->runs[k].cost);
+    diffs.push_back(std::move(dk));
+    d.mean_a += mean_of(a->runs) / static_cast<double>(pairs.size());
+    d.mean_b += mean_of(b->runs) / static_cast<double>(pairs.size());
+    d.runs += static_cast<int>(a->runs.size());
+  }
+  d.mean = d.mean_a - d.mean_b;
+  planning::SplitMix64 rng(mix(seed ^ 0xB007ull));
+  std::vector<double> boot(static_cast<std::size_t>(resamples));
+  for (double& v : boot) {
+    double total = 0.0;
+    for (const auto& dk : diffs) {
+      double sum = 0.0;
+      for (std::size_t k = 0; k < dk.size(); ++k)
+        sum += dk[static_cast<std::size_t>(rng.next() % dk.size())];
+      total += sum / static_cast<double>(dk.size());
+    }
+    v = total / static_cast<double>(diffs.size());
+  }
+  std::sort(boot.begin(), boot.end());
+  const auto at = [&](double q) {
+    return boot[static_cast<std::size_t>(std::lround(q * (resamples - 1)))];
+  };
+  d.lo = at(0.025);
+  d.hi = at(0.975);
+  return d;
+}
+
+PairedDifference paired_difference(const CellResult& a, const CellResult& b, int resamples,
+                                   std::uint64_t seed) {
+  return paired_difference({{&a, &b}}, resamples, seed);
 }
 
 std::optional<double> paper_cost(const CellSpec& spec) {

@@ -7,9 +7,18 @@
 //   table2 straight path on carpet and styrofoam: differential drive and models trained on
 //          carpet, on styrofoam and on both (Table II);
 //   fig7   four terrains x four paths: differential drive, the naive joint model, a model per
-//          terrain, the one-hot model and the image-conditioned model (Fig. 7).
+//          terrain, the one-hot model and the image-conditioned model (Fig. 7);
+//   planners  fig7's cells with the naive joint model under the paper's random-shooting MPC
+//          (N 500, H = 5 free actions after the one in flight, compute_action.py), beside fig7's
+//          default planner;
+//   latency   the sensitivity table: four terrains x straight / left, differential drive and the
+//          joint model, with a full control step of command delay instead of the live stack's.
+// Every cell is scored with the paper's scoring weights (30, 10, 5) whatever weights the path plans
+// with (paper_calcCosts.py); differences to the differential drive come as paired bootstrap
+// intervals over the runs (paired_difference()).
 // Every run depends only on (experiment seed, cell, run index), so the results are the same for
-// any `threads` (training uses `train_threads`). No wall clock enters the results (planning time is reported, not used).
+// any `threads` (training uses `train_threads`). No wall clock enters the results (planning time is
+// reported, not used).
 #pragma once
 
 #include <cstdint>
@@ -28,17 +37,23 @@
 namespace roachlab::experiments {
 
 struct SuiteSettings {
-  std::vector<std::string> experiments{"fig5", "table1", "table2", "fig7"};
-  int runs = 10;                              // per cell
+  std::vector<std::string> experiments{"fig5", "table1", "table2", "fig7", "planners", "latency"};
+  int runs = 20;                              // per cell
   int rollouts_per_terrain = 200;             // the paper: 200 rollouts of 50 steps per terrain
   std::vector<int> data_sizes{50, 200, 400};  // table1 (carpet); the largest is collected
   int rollout_steps = 50;
-  int epochs = 50;    // Adam, lr 1e-3, batch 1000 (the paper)
+  int epochs = 50;  // Adam, lr 1e-3, batch 1000 (the paper)
   // The learned-model controller: a sampling planner of the registry and its settings (bounds and
   // seed are set per run).
   std::string planner = planning::kDefaultPlanner;
   planning::MpcSettings mpc = planning::tuned_mpc_settings(planning::kDefaultPlanner);
-  bool command_latency = true;  // the action decided at t runs from t + 1 (real system)
+  // The live stack's command delay: the action decided at t takes effect command_delay later
+  // (mocap frame -> radio bytes, p50 17-24 ms measured over DDS, docs/planner.md); the
+  // "latency" experiment uses a full step (command_latency) instead.
+  double command_delay = 0.025;  // [s]
+  bool command_latency = false;  // a full step of delay in every experiment
+  // Executed-path scoring: the paper's scoring scripts use (30, 10, 5) for every path.
+  planning::CostWeights scoring{30.0, 10.0, 5.0};
   // fig5: speed levels [rev/s]: MPC samples each side in [v - speed_band, v + speed_band] and
   // the differential drive runs at nominal v within the same bounds (both within [2, 9]).
   std::vector<double> speed_levels{3.5, 5.0, 6.5, 8.0};
@@ -64,7 +79,13 @@ SuiteSettings smoke_settings();
 struct Method {
   std::string id;     // "diff", or a model id ("carpet200", "joint", "onehot", ...)
   std::string label;  // for tables ("differential drive", "trained on carpet", ...)
+  // The MPC: "" = the suite's planner (SuiteSettings::planner / mpc); "paper-rs" = the paper's
+  // random shooting (N 500, H 5 free after the action in flight, the paper's heading term).
+  std::string planner;
 };
+
+// The paper's random-shooting MPC as the suite runs it for the "planners" experiment.
+planning::MpcSettings paper_random_shooting();
 
 struct CellSpec {
   std::string experiment;  // fig5, table1, table2, fig7
@@ -120,6 +141,25 @@ using Progress = std::function<void(const std::string&)>;
 // Runs the suite. Throws std::invalid_argument for bad settings (unknown experiment, runs < 1,
 // data_sizes above what is collected, ...).
 SuiteResults run_suite(const SuiteSettings& settings, const Progress& progress = {});
+
+// A method's paired difference to another over the same runs (run k of both cells met the same
+// seed, start pose and terrain variation): mean of (cost_a - cost_b) with a percentile bootstrap
+// 95% interval (`resamples` resamples of the run indices, seeded: the same figures every time).
+struct PairedDifference {
+  int runs = 0;
+  double mean_a = 0.0, mean_b = 0.0;
+  double mean = 0.0;                                                       // mean_a - mean_b
+  double lo = 0.0, hi = 0.0;                                               // 95% interval of mean
+  double relative() const { return mean_b != 0.0 ? mean / mean_b : 0.0; }  // mean / mean_b
+};
+// Throws std::invalid_argument if the cells have different run counts or none.
+PairedDifference paired_difference(const CellResult& a, const CellResult& b, int resamples = 2000,
+                                   std::uint64_t seed = 1);
+// The same over several cell pairs at once: the difference of the means over all pairs (each cell
+// weighs the same), its runs resampled within each pair.
+PairedDifference paired_difference(
+    const std::vector<std::pair<const CellResult*, const CellResult*>>& pairs, int resamples = 2000,
+    std::uint64_t seed = 1);
 
 // The paper's real-robot numbers for a cell, if the paper reports one (method.md "Results").
 std::optional<double> paper_cost(const CellSpec& spec);
