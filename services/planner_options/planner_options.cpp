@@ -52,8 +52,11 @@ void PlannerOptions::add_to(CLI::App& app) {
       [](MpcSettings& d, const MpcSettings& s) { d.mppi.temperature = s.mppi.temperature; })
       ->check(CLI::PositiveNumber);
   opt("--noise-correlation", given_.mppi.correlation,
-      "MPPI noise correlation along the horizon [0, 1)",
-      [](MpcSettings& d, const MpcSettings& s) { d.mppi.correlation = s.mppi.correlation; })
+      "CEM / MPPI noise correlation along the horizon [0, 1)",
+      [](MpcSettings& d, const MpcSettings& s) {
+        d.mppi.correlation = s.mppi.correlation;
+        d.cem.correlation = s.mppi.correlation;
+      })
       ->check(CLI::Range(0.0, 0.999));
   opt("--sd-speed", given_.mppi.sd_speed, "CEM initial / MPPI noise sd of speed (or left) [rev/s]",
       [](MpcSettings& d, const MpcSettings& s) {

@@ -245,10 +245,10 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
   {
     struct FollowOptions {
       std::string model, path = "straight", waypoints, terrain = "carpet", plot;
-      double scale = 1.0, command_delay = -1.0;
+      double scale = 1.0, command_delay = 0.025;
       int runs = 1, max_steps = 200;
       std::uint64_t seed = 1;
-      bool latency = true, stale_telemetry = false, paced = false;
+      bool full_step = false, no_latency = false, stale_telemetry = false, paced = false;
       PlannerOptions planner;
       std::string legacy_controller;
     };
@@ -277,11 +277,15 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "First seed")->capture_default_str();
     cmd->add_option("--max-steps", o->max_steps, "Steps per run at most")->capture_default_str();
-    cmd->add_flag("!--no-latency", o->latency, "Apply each action at once (no one-step latency)");
     cmd->add_option("--command-delay", o->command_delay,
-                    "Instead of the one-step latency: each new action takes effect this many "
-                    "seconds after the decision (0 <= s < 0.1; the live system's is ~0.02)")
-        ->check(CLI::Range(0.0, 0.099));
+                    "Each new action takes effect this many seconds after the decision (0 <= s "
+                    "< 0.1; the live stack's, mocap frame to radio bytes, is 17-24 ms p50)")
+        ->check(CLI::Range(0.0, 0.099))
+        ->capture_default_str();
+    cmd->add_flag("--full-step-latency", o->full_step,
+                  "Instead: each action takes effect one whole step (100 ms) after the decision, "
+                  "as over a radio that answers once per command");
+    cmd->add_flag("--no-latency", o->no_latency, "Apply each action at once (no delay at all)");
     cmd->add_flag("--telemetry-from-last-command", o->stale_telemetry,
                   "Telemetry in the state is the reply to the previous command (~0.1 s old), as "
                   "from a radio gateway exchanging once per command");
@@ -327,8 +331,8 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              planning::RunSettings rs;
              rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);
              rs.max_steps = o->max_steps;
-             rs.command_latency = o->latency && o->command_delay < 0.0;
-             rs.command_delay = std::max(0.0, o->command_delay);
+             rs.command_latency = o->full_step && !o->no_latency;
+             rs.command_delay = o->no_latency ? 0.0 : o->command_delay;
              rs.telemetry_from_last_command = o->stale_telemetry;
              const planning::Pose2 start{rs.start.x, rs.start.y, rs.start.yaw};
              planning::Task task;

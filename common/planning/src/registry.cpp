@@ -80,20 +80,31 @@ bool is_sampling_planner(const std::string& name) {
 MpcSettings tuned_mpc_settings(const std::string& name) {
   if (!is_sampling_planner(name))
     throw std::invalid_argument("'" + name + "' is not a sampling planner (rs, cem, mppi)");
+  // Tuned in the lockstep simulator on carpet, straight and left paths, tuning seeds 1000-1007,
+  // the live stack's 25 ms command delay, the paper's 2 x 500 plain model trained on 200 random
+  // rollouts (docs/planner.md "Tuning"). Each planner's model calls fit the planner service's
+  // 12 ms budget with that model on one core (~1600 columns per step).
   MpcSettings s;
   s.fix_first_action = true;
-  s.horizon = 10;
   s.critics.heading_lookahead = 0.2;
   if (name == kRs) {
-    s.samples = 500;
+    s.samples = 300;
     s.horizon = 5;
   } else if (name == kCem) {
-    s.samples = 125;
-    s.cem.iterations = 4;
-    s.cem.elites = 12;
+    s.samples = 64;
+    s.horizon = 8;
+    s.cem.iterations = 3;
+    s.cem.elites = 8;
+    s.cem.correlation = 0.8;
+    s.critics.w_smooth = 0.3;
   } else {
-    s.samples = 250;
+    s.samples = 100;
+    s.horizon = 8;
     s.mppi.iterations = 2;
+    s.mppi.temperature = 1.0;
+    s.mppi.correlation = 0.8;
+    s.mppi.sd_speed = s.mppi.sd_turn = 2.0;
+    s.critics.w_smooth = 0.3;
   }
   return s;
 }

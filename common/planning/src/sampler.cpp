@@ -130,6 +130,18 @@ class GaussianBase : public Sampler {
     m(1, i) = static_cast<float>(std::clamp(r, shape_.right.min, shape_.right.max));
   }
   Pair get(const Matrix& m, Eigen::Index i) const { return to_space(space_, m(0, i), m(1, i)); }
+  // Candidate i = mean + noise, the noise AR(1) along the horizon with coefficient rho and the
+  // stationary sd of each step's `sd` (rho 0: independent steps).
+  void draw(ActionSet& actions, Eigen::Index i, const std::vector<Pair>& sd, double rho) {
+    const double innov = std::sqrt(1.0 - rho * rho);
+    double ea = 0.0, eb = 0.0;
+    for (std::size_t h = 0; h < mean_.size(); ++h) {
+      const double za = rng_.normal() * sd[h].a, zb = rng_.normal() * sd[h].b;
+      ea = h == 0 ? za : rho * ea + innov * za;
+      eb = h == 0 ? zb : rho * eb + innov * zb;
+      put(actions[h], i, {mean_[h].a + ea, mean_[h].b + eb});
+    }
+  }
 
   SamplerShape shape_;
   ActionSpace space_;
@@ -162,10 +174,7 @@ class Cem final : public GaussianBase {
     for (std::size_t h = 0; h < H; ++h)
       put(actions[h], 0, mean_[h]);
     for (Eigen::Index i = 1; i < shape_.samples; ++i)
-      for (std::size_t h = 0; h < H; ++h) {
-        const double za = rng_.normal(), zb = rng_.normal();
-        put(actions[h], i, {mean_[h].a + sd_[h].a * za, mean_[h].b + sd_[h].b * zb});
-      }
+      draw(actions, i, sd_, cem_.correlation);
   }
   void update(int it, const ActionSet& actions, const Eigen::ArrayXd& costs,
               Eigen::Index rolled) override {
@@ -231,26 +240,17 @@ class Mppi final : public GaussianBase {
   Mppi(const SamplerShape& s, const MppiSettings& m) : GaussianBase(s, m.space), mppi_(m) {
     validate(m);
     weights_.resize(s.samples);
+    sd_.assign(static_cast<std::size_t>(s.horizon), Pair{m.sd_speed, m.sd_turn});
   }
   const char* name() const override { return "mppi"; }
   int iterations() const override { return mppi_.iterations; }
   void reset() override { restart(); }
   void begin_step(const state::Action&) override { shift(); }
   void sample(int, ActionSet& actions) override {
-    const auto H = static_cast<std::size_t>(shape_.horizon);
-    const double rho = mppi_.correlation;
-    const double innov = std::sqrt(1.0 - rho * rho);
-    for (std::size_t h = 0; h < H; ++h)
+    for (std::size_t h = 0; h < mean_.size(); ++h)
       put(actions[h], 0, mean_[h]);
-    for (Eigen::Index i = 1; i < shape_.samples; ++i) {
-      double ea = 0.0, eb = 0.0;
-      for (std::size_t h = 0; h < H; ++h) {
-        const double za = rng_.normal() * mppi_.sd_speed, zb = rng_.normal() * mppi_.sd_turn;
-        ea = h == 0 ? za : rho * ea + innov * za;
-        eb = h == 0 ? zb : rho * eb + innov * zb;
-        put(actions[h], i, {mean_[h].a + ea, mean_[h].b + eb});
-      }
-    }
+    for (Eigen::Index i = 1; i < shape_.samples; ++i)
+      draw(actions, i, sd_, mppi_.correlation);
   }
   void update(int, const ActionSet& actions, const Eigen::ArrayXd& costs,
               Eigen::Index rolled) override {
@@ -283,6 +283,7 @@ class Mppi final : public GaussianBase {
  private:
   MppiSettings mppi_;
   Eigen::ArrayXd weights_;
+  std::vector<Pair> sd_;  // the constant noise sd per step
 };
 
 }  // namespace
@@ -296,6 +297,8 @@ void validate(const CemSettings& c, Eigen::Index samples) {
     throw std::invalid_argument("cem: alpha must be in [0, 1)");
   if (!positive(c.init_sd_speed) || !positive(c.init_sd_turn) || !positive(c.min_sd))
     throw std::invalid_argument("cem: standard deviations must be finite and > 0");
+  if (!(c.correlation >= 0.0 && c.correlation < 1.0))
+    throw std::invalid_argument("cem: correlation must be in [0, 1)");
 }
 
 void validate(const MppiSettings& m) {

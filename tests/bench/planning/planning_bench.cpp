@@ -10,6 +10,8 @@
 //                                    a registry planner (rs, cem, mppi) with `rollouts` per step
 //                                    in total, H free actions after the one in flight
 //   BM_Sgemm/n                       Eigen float GEMM n x n x n: the core's practical peak
+//   BM_SgemmShape/m/k/n              Eigen float GEMM (m x k) * (k x n): a model layer's shape
+//                                    (500 x 500 of the plain model, 200 x 200 folded, N = 500)
 //   BM_CostOnly/N                    the critic alone (score_candidates), H = 5
 // Counters: model_flop (model FLOPs per step), GFLOPs (model FLOPs / time).
 #include <benchmark/benchmark.h>
@@ -171,6 +173,22 @@ void BM_Sgemm(benchmark::State& st) {
       benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The dominant layer of a model as one GEMM: weight (m x k) times a batch (k x n).
+void BM_SgemmShape(benchmark::State& st) {
+  const Eigen::Index m = st.range(0), k = st.range(1), n = st.range(2);
+  Eigen::MatrixXf a = Eigen::MatrixXf::Random(m, k), b = Eigen::MatrixXf::Random(k, n);
+  Eigen::MatrixXf c(m, n);
+  for (auto _ : st) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  const double flop =
+      2.0 * static_cast<double>(m) * static_cast<double>(k) * static_cast<double>(n);
+  st.counters["GFLOPs"] =
+      benchmark::Counter(flop * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_CostOnly(benchmark::State& st) {
   const Eigen::Index n = st.range(0);
   planning::RolloutPoints pts;
@@ -225,9 +243,20 @@ BENCHMARK(BM_Planner)
     ->Args({0, 1, 5, 500, 2})
     ->Args({1, 1, 8, 256, 1})
     ->Args({2, 1, 8, 256, 1})
+    ->Args({1, 0, 10, 500, 2})
+    ->Args({2, 0, 10, 500, 2})
+    ->Args({0, 0, 5, 500, 2})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // CPU = all threads of the process (threads = 2)
     ->UseRealTime();
 BENCHMARK(BM_Sgemm)->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SgemmShape)
+    ->ArgNames({"m", "k", "n"})
+    ->Args({500, 500, 500})
+    ->Args({200, 200, 500})
+    ->Args({200, 200, 125})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_CostOnly)->Arg(500)->Arg(10000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_MAIN();

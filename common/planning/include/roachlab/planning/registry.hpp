@@ -56,7 +56,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name,
 bool is_sampling_planner(const std::string& name);
 
 // The planner a user gets by default.
-inline constexpr const char* kDefaultPlanner = "cem";
+inline constexpr const char* kDefaultPlanner = "mppi";
 // A sampling planner's tuned settings (horizon, samples, iterations, critics, action in flight);
 // bounds and seed stay at their defaults. Throws std::invalid_argument for a name that is not a
 // sampling planner.

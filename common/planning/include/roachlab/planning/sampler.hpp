@@ -15,7 +15,8 @@
 //
 //   rs    random shooting (the paper): each action uniform per side within the bounds, i.i.d.;
 //         the cheapest candidate wins.
-//   cem   cross-entropy method: a Gaussian per step over (speed, turn) or (left, right), refit to
+//   cem   cross-entropy method: a Gaussian per step over (speed, turn) or (left, right) (noise
+//         optionally correlated along the horizon, as MPPI's), refit to
 //         the `elites` cheapest candidates each iteration (smoothed by alpha), warm-started from
 //         the previous step's mean shifted one step; candidate 0 is the mean itself; the
 //         cheapest candidate seen in the step wins.
@@ -63,6 +64,7 @@ struct CemSettings {
   double init_sd_speed = 2.0;  // [rev/s] sd of the first step's Gaussian, speed or left
   double init_sd_turn = 2.0;   // [rev/s] turn or right
   double min_sd = 0.2;         // [rev/s] floor of every sd
+  double correlation = 0.0;    // AR(1) coefficient of the noise along the horizon, [0, 1)
   ActionSpace space = ActionSpace::kSpeedTurn;
 };
 
