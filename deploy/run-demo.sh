@@ -30,21 +30,21 @@ else
 fi
 
 echo
-echo "== 2. path following in the lockstep simulator (3 runs each, one-step command latency)"
+echo "== 2. path following in the lockstep simulator (3 runs each, the live stack's 25 ms command delay)"
 for path in straight left; do
-  "$roachlab" follow --controller mpc --model "$out/carpet_plain.model" --path "$path" \
+  "$roachlab" follow --model "$out/carpet_plain.model" --path "$path" \
     --path-scale 0.5 --runs 3 --max-steps 120 --plot "$out/mpc_$path.png" | tail -1
-  "$roachlab" follow --controller diff --path "$path" --path-scale 0.5 --runs 3 --max-steps 120 \
+  "$roachlab" follow --planner diff --path "$path" --path-scale 0.5 --runs 3 --max-steps 120 \
     --plot "$out/diff_$path.png" | tail -1
 done
 echo "plots: $out/mpc_straight.png $out/mpc_left.png $out/diff_straight.png $out/diff_left.png"
 
 echo
-echo "== 3. the live stack over DDS: sim, radio_gateway, mocap, planner (MPC, straight path)"
+echo "== 3. the live stack over DDS: sim, radio_gateway, mocap, planner (default MPPI, straight path)"
 "$here/sim-lab.sh" start
 trap '"$here/sim-lab.sh" stop' EXIT
 sleep 2
-"$bin/planner/planner" --mode mpc --model "$out/carpet_plain.model" --path straight \
+"$bin/planner/planner" --model "$out/carpet_plain.model" --path straight \
   --path-scale 0.5 --max-steps 80 --plot "$out/live_straight.png" >"$out/planner.log" 2>&1 &
 planner=$!
 sleep 12

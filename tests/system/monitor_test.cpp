@@ -86,7 +86,7 @@ TEST(Monitor, SeesTheLiveStackAndJudgesItsHealth) {
   ChildProcess mocap(with(
       {MOCAP_PATH, "--server", "127.0.0.1", "--command-port", port, "--interface", "127.0.0.1"}));
   std::this_thread::sleep_for(1500ms);
-  ChildProcess planner(with({PLANNER_PATH, "--mode", "explore"}));
+  ChildProcess planner(with({PLANNER_PATH, "--planner", "explore"}));
   std::this_thread::sleep_for(2s);
 
   // ---- participants: every service with its host and pid.

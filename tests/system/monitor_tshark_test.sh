@@ -27,7 +27,7 @@ run "$gateway" "${common[@]}" --device "$work/radio0" >"$work/gateway.log" 2>&1 
 run "$mocap" "${common[@]}" --server 127.0.0.1 --command-port 16142 --interface 127.0.0.1 \
   >"$work/mocap.log" 2>&1 &
 sleep 1
-run "$planner" "${common[@]}" --mode explore >"$work/planner.log" 2>&1 &
+run "$planner" "${common[@]}" --planner explore >"$work/planner.log" 2>&1 &
 run "$roachlab" "${common[@]}" monitor topics --wait 3 --json >"$work/monitor.json"
 wait "$tshark_pid" || { echo "FAIL: tshark capture failed"; cat "$work/tshark.log"; exit 1; }
 

@@ -43,7 +43,7 @@ TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
   ChildProcess mocap(with(
       {MOCAP_PATH, "--server", "127.0.0.1", "--command-port", port, "--interface", "127.0.0.1"}));
   std::this_thread::sleep_for(1500ms);
-  ChildProcess planner(with({PLANNER_PATH, "--mode", "diff", "--path", "straight"}));
+  ChildProcess planner(with({PLANNER_PATH, "--planner", "diff", "--path", "straight"}));
   std::this_thread::sleep_for(6s);
   const auto during = truth.samples();
   // Freeze the planner for 450 ms (4 ticks pass): it must plan once for the newest tick, not

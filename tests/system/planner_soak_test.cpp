@@ -54,7 +54,7 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   std::this_thread::sleep_for(1500ms);
   // The straight path is 39 m long: the robot is still on it after a minute, and the arena is
   // large enough not to stop it.
-  ChildProcess planner(with({PLANNER_PATH, "--mode", "mpc", "--model", dir + "/plain.model",
+  ChildProcess planner(with({PLANNER_PATH, "--planner", "mppi", "--model", dir + "/plain.model",
                              "--path", "straight", "--arena-half-size", "30"}));
   std::this_thread::sleep_for(61s);
   const auto all = statuses.samples();

@@ -33,7 +33,7 @@ TEST(Recorder, ExploreModeDataFromLiveTopics) {
   ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", dir + "/radio0"}));
   ChildProcess mocap(with(
       {MOCAP_PATH, "--server", "127.0.0.1", "--command-port", port, "--interface", "127.0.0.1"}));
-  ChildProcess planner(with({PLANNER_PATH, "--mode", "explore"}));
+  ChildProcess planner(with({PLANNER_PATH, "--planner", "explore"}));
   std::this_thread::sleep_for(1500ms);
   ChildProcess recorder(with({ROACHLAB_PATH, "record", "--out", dir + "/data", "--rollouts", "2",
                               "--steps", "20", "--terrain", "carpet"}));

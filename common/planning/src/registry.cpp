@@ -90,12 +90,14 @@ MpcSettings tuned_mpc_settings(const std::string& name) {
   if (name == kRs) {
     s.samples = 300;
     s.horizon = 5;
+    s.critics.w_smooth = 0.03;
   } else if (name == kCem) {
-    s.samples = 64;
+    s.samples = 100;
     s.horizon = 8;
-    s.cem.iterations = 3;
-    s.cem.elites = 8;
+    s.cem.iterations = 2;
+    s.cem.elites = 10;
     s.cem.correlation = 0.8;
+    s.cem.init_sd_speed = s.cem.init_sd_turn = 2.0;
     s.critics.w_smooth = 0.3;
   } else {
     s.samples = 100;

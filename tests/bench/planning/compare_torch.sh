@@ -11,7 +11,12 @@
 # Environment: REPS (repetitions per figure, default 5), MIN_TIME (seconds per repetition,
 # default 1), PEER_PY (Python with torch, default /usr/bin/python3), OUT (result directory,
 # default a new /tmp/compare_torch.XXXX), ROUNDS (default 1: how often the whole interleaved
-# sequence runs; every round gets its own rows).
+# sequence runs; every round gets its own rows), BLAS_BUILD (optional: a second build directory
+# of roachlab whose Eigen products call OpenBLAS, measured as "ours+OpenBLAS" beside the rest:
+#   cmake -S . -B build-blas -G Ninja -DROACHLAB_NATIVE=ON -DCMAKE_CXX_FLAGS=-DEIGEN_USE_BLAS \
+#     -DCMAKE_CXX_STANDARD_LIBRARIES=/usr/lib/x86_64-linux-gnu/libopenblas.so.0
+#   ninja -C build-blas planning_bench
+# it runs with OPENBLAS_NUM_THREADS=1 and OPENBLAS_CORETYPE / OPENBLAS_L2_SIZE unset, as the peer).
 #
 # Per case: ours (google-benchmark, REPS repetitions, medians), then the peer with
 # OPENBLAS_NUM_THREADS = torch threads = 1, then both = 2. The peer runs with OPENBLAS_CORETYPE
@@ -31,6 +36,11 @@ peer_py="${PEER_PY:-/usr/bin/python3}"
 out="${OUT:-$(mktemp -d /tmp/compare_torch.XXXX)}"
 mkdir -p "$out"
 
+blas_bench=""
+if [[ -n "${BLAS_BUILD:-}" ]]; then
+  blas_bench="$BLAS_BUILD/tests/bench/planning/planning_bench"
+  [[ -x "$blas_bench" ]] || { echo "compare_torch: $blas_bench not built" >&2; exit 1; }
+fi
 [[ -x "$bench" ]] || { echo "compare_torch: $bench not built (ninja -C $build planning_bench)" >&2; exit 1; }
 "$peer_py" -c 'import torch' 2>/dev/null ||
   { echo "compare_torch: $peer_py has no torch (apt-get install python3-torch libopenblas0-pthread)" >&2; exit 1; }
@@ -56,18 +66,18 @@ results="$out/results.jsonl"
   echo "commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo ?)"
 } | tee "$out/machine.txt"
 
-for ((round = 1; round <= rounds; ++round)); do
-  for c in "${cases[@]}"; do
-    IFS='|' read -r id ours peer <<<"$c"
-    filter="^($(echo "$ours" | sed 's/ /|/g'))(/process_time)?/real_time\$"
-    l="$(load)"
-    echo "[$round] $id: ours (load $l)" >&2
-    "$bench" --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
-      --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
-      --benchmark_format=json >"$out/ours_${id}_$round.json" 2>/dev/null
-    "$peer_py" - "$out/ours_${id}_$round.json" "$id" "$round" "$l" >>"$results" <<'EOF'
+# run_ours WHO BINARY [PREFIX...]: our benchmarks of the current case (id, ours, round, filter)
+run_ours() {
+  local who="$1" bin="$2" l
+  shift 2
+  l="$(load)"
+  echo "[$round] $id: $who (load $l)" >&2
+  "$@" "$bin" --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
+    --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
+    --benchmark_format=json >"$out/${who}_${id}_$round.json" 2>/dev/null
+  "$peer_py" - "$out/${who}_${id}_$round.json" "$id" "$round" "$l" "$who" >>"$results" <<'EOF'
 import json, sys
-path, case, rnd, load = sys.argv[1:5]
+path, case, rnd, load, who = sys.argv[1:6]
 doc = json.load(open(path))
 for b in doc["benchmarks"]:
     if b.get("aggregate_name") != "median":
@@ -75,11 +85,20 @@ for b in doc["benchmarks"]:
     name = b["run_name"]
     threads = 2 if "threads:2" in name else 1
     scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-    print(json.dumps({"case": case, "round": int(rnd), "who": "ours", "threads": threads,
+    print(json.dumps({"case": case, "round": int(rnd), "who": who, "threads": threads,
                       "name": name, "real_ms": b["real_time"] * scale,
                       "cpu_ms": b["cpu_time"] * scale, "gflops": b.get("GFLOPs", 0),
                       "load": load}))
 EOF
+}
+
+for ((round = 1; round <= rounds; ++round)); do
+  for c in "${cases[@]}"; do
+    IFS='|' read -r id ours peer <<<"$c"
+    filter="^($(echo "$ours" | sed 's/ /|/g'))(/process_time)?/real_time\$"
+    run_ours ours "$bench"
+    [[ -z "$blas_bench" ]] || run_ours ours_blas "$blas_bench" env -u OPENBLAS_CORETYPE \
+      -u OPENBLAS_L2_SIZE OPENBLAS_NUM_THREADS=1
     for t in 1 2; do
       l="$(load)"
       echo "[$round] $id: peer threads $t (load $l)" >&2
@@ -107,39 +126,57 @@ targets = {  # case: (kind, value) -- issue 15, "Done when"
     "cem_image_h10": ("ms", 6.0), "mppi_image_h10": ("ms", 6.0),
     "rs_image_h5": ("ms", 1.5), "rs_image_h5_legacy": ("ms", 1.5), "rs_plain_h5": ("ratio", 1.5),
 }
+blas = any(r["who"] == "ours_blas" for r in rows)
 cores = sorted({r["core"] for r in rows if r["who"] == "peer" and r.get("core")})
-print("peer OpenBLAS core: %s; times in ms, medians of the repetitions' means (real / CPU);"
-      " peer 'step' = median single step" % ", ".join(cores))
+print("Times in ms: real / CPU (CPU = all threads of the process), medians of the repetitions'"
+      " means; peer step = median of single steps; [load] = 1-min load average before the"
+      " command; peer OpenBLAS core: %s." % ", ".join(cores))
 print()
-print("| round | case | ours 1 thread | ours 2 threads | peer 1 thread (step) | peer 2 threads (step)"
-      " | peer best / ours best | peer best / ours 1 thread | target | met (ours 1 thread / best) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+who_cols = [("ours", "ours")] + ([("ours_blas", "ours+OpenBLAS")] if blas else []) + [("peer", "peer")]
+head = ["round", "case"]
+for _, label in who_cols:
+    head += ["%s 1 thread" % label, "%s 2 threads" % label]
+head += ["peer best / ours 1 thread", "peer best / ours best"]
+if blas:
+    head += ["peer best / ours+OpenBLAS best"]
+head += ["target", "met: ours 1 thread / ours best" + (" / +OpenBLAS best" if blas else "")]
+print("| " + " | ".join(head) + " |")
+print("|" + "---|" * len(head))
+
+
 def cell(r):
     if r is None:
         return "-"
     s = "%.3f / %.3f" % (r["real_ms"], r["cpu_ms"])
     if "step_median_ms" in r:
-        s += " (%.3f)" % r["step_median_ms"]
-    return s + " [load %s]" % r["load"].split(",")[0]
+        s += " (step %.3f)" % r["step_median_ms"]
+    return s + " [%s]" % r["load"].split(",")[0]
+
+
 for rnd in sorted({r["round"] for r in rows}):
     for case in dict.fromkeys(r["case"] for r in rows):
         sel = [r for r in rows if r["case"] == case and r["round"] == rnd]
         get = lambda who, t: next((r for r in sel if r["who"] == who and r["threads"] == t), None)
-        o1, o2, p1, p2 = get("ours", 1), get("ours", 2), get("peer", 1), get("peer", 2)
-        ours_best = min(r["real_ms"] for r in (o1, o2) if r)
-        peer_best = min(r["real_ms"] for r in (p1, p2) if r)
-        ratio, ratio1 = peer_best / ours_best, peer_best / o1["real_ms"]
+        best = lambda who: min((r["real_ms"] for r in sel if r["who"] == who), default=None)
+        line = [str(rnd), case]
+        for who, _ in who_cols:
+            line += [cell(get(who, 1)), cell(get(who, 2))]
+        o1 = get("ours", 1)["real_ms"]
+        ob, pb, bb = best("ours"), best("peer"), best("ours_blas")
+        line += ["%.2fx" % (pb / o1), "%.2fx" % (pb / ob)]
+        if blas:
+            line += ["%.2fx" % (pb / bb) if bb else "-"]
         kind, value = targets.get(case, ("", None))
+        cand = [o1, ob] + ([bb] if blas and bb else [])
         if kind == "ms":
             tgt = "<= %.1f ms" % value
-            met = "%s / %s" % ("yes" if o1["real_ms"] <= value else "NO",
-                               "yes" if ours_best <= value else "NO")
+            met = " / ".join("yes" if t <= value else "NO" for t in cand)
         elif kind == "ratio":
             tgt = ">= %.1fx peer" % value
-            met = "%s / %s" % ("yes" if ratio1 >= value else "NO", "yes" if ratio >= value else "NO")
+            met = " / ".join("yes" if pb / t >= value else "NO" for t in cand)
         else:
-            tgt, met = "", ""
-        print("| %d | %s | %s | %s | %s | %s | %.2fx | %.2fx | %s | %s |" % (
-            rnd, case, cell(o1), cell(o2), cell(p1), cell(p2), ratio, ratio1, tgt, met))
+            tgt = met = ""
+        line += [tgt, met]
+        print("| " + " | ".join(line) + " |")
 EOF
 echo "results: $out" >&2

@@ -179,7 +179,7 @@ class CommandLines(unittest.TestCase):
         for _, argv in runs[1:]:
             self.assertIn("ROS_DISCOVERY_SERVER=10.77.0.1:11811", argv[6])
             self.assertIn("ROACHLAB_DOMAIN=150 ROACHLAB_TRANSPORT=udp", argv[6])
-        self.assertIn("--host-name c --mode mpc", runs[3][1][6])
+        self.assertIn("--host-name c --planner mppi", runs[3][1][6])
 
     def test_multicast_has_no_server(self):
         runs = dry_run(LABS / "sim-three-netns.toml", "start")
