@@ -246,7 +246,7 @@ def main():
                 c1 = time.process_time_ns()
                 rep.append((t1 - t0) * 1e-6)
                 cpus.append((c1 - c0) * 1e-6)
-                if time.perf_counter() - rep_start >= args.min_time:
+                if time.perf_counter() - rep_start >= args.min_time and len(rep) >= 10:
                     break
             walls.extend(rep)
             rep_means.append(sum(rep) / len(rep))
