@@ -35,6 +35,7 @@ rounds="${ROUNDS:-1}"
 peer_py="${PEER_PY:-/usr/bin/python3}"
 out="${OUT:-$(mktemp -d /tmp/compare_torch.XXXX)}"
 mkdir -p "$out"
+((reps >= 2)) || { echo "compare_torch: REPS must be >= 2 (medians of repetitions)" >&2; exit 1; }
 
 blas_bench=""
 if [[ -n "${BLAS_BUILD:-}" ]]; then
@@ -46,6 +47,10 @@ fi
   { echo "compare_torch: $peer_py has no torch (apt-get install python3-torch libopenblas0-pthread)" >&2; exit 1; }
 
 # case id | our benchmarks (exact names without the /real_time suffixes, space separated) | peer args
+# The SGEMM cases run ours with glibc's heap trimming off (GLIBC_TUNABLES below): Eigen's GEMM
+# allocates its packing buffers per product, and alone in a process glibc hands them back to the
+# OS after every product, so the next one page-faults them in again (BM_Sgemm/256 then measures
+# 25 GFLOP/s instead of 130). The planner cases are not affected (same times with and without).
 cases=(
   "cem_image_h10|BM_Planner/planner:1/plain:0/H:10/rollouts:500/threads:1 BM_Planner/planner:1/plain:0/H:10/rollouts:500/threads:2|--model image --planner cem --iterations 4 --horizon 10"
   "mppi_image_h10|BM_Planner/planner:2/plain:0/H:10/rollouts:500/threads:1 BM_Planner/planner:2/plain:0/H:10/rollouts:500/threads:2|--model image --planner mppi --iterations 2 --horizon 10"
@@ -96,9 +101,12 @@ for ((round = 1; round <= rounds; ++round)); do
   for c in "${cases[@]}"; do
     IFS='|' read -r id ours peer <<<"$c"
     filter="^($(echo "$ours" | sed 's/ /|/g'))(/process_time)?/real_time\$"
-    run_ours ours "$bench"
+    tunables=""
+    [[ "$id" != sgemm* ]] ||
+      tunables="glibc.malloc.mmap_threshold=8388608:glibc.malloc.trim_threshold=268435456"
+    run_ours ours "$bench" env ${tunables:+GLIBC_TUNABLES=$tunables}
     [[ -z "$blas_bench" ]] || run_ours ours_blas "$blas_bench" env -u OPENBLAS_CORETYPE \
-      -u OPENBLAS_L2_SIZE OPENBLAS_NUM_THREADS=1
+      -u OPENBLAS_L2_SIZE ${tunables:+GLIBC_TUNABLES=$tunables} OPENBLAS_NUM_THREADS=1
     for t in 1 2; do
       l="$(load)"
       echo "[$round] $id: peer threads $t (load $l)" >&2

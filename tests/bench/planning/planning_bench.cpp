@@ -8,12 +8,14 @@
 //                                    model 1 = plain 2 x 500 (roachlab train's default), H = 4
 //   BM_Planner/planner/plain/H/rollouts/threads
 //                                    a registry planner (rs, cem, mppi) with `rollouts` per step
-//                                    in total, H free actions after the one in flight
+//                                    in total, H free actions after the one in flight; CPU
+//                                    time = all threads of the process (threads = 2)
 //   BM_Sgemm/n                       Eigen float GEMM n x n x n: the core's practical peak
 //   BM_SgemmShape/m/k/n              Eigen float GEMM (m x k) * (k x n): a model layer's shape
 //                                    (500 x 500 of the plain model, 200 x 200 folded, N = 500)
 //   BM_CostOnly/N                    the critic alone (score_candidates), H = 5
 // Counters: model_flop (model FLOPs per step), GFLOPs (model FLOPs / time).
+// compare_torch.sh runs the issue-15 cases beside the PyTorch peer (torch_peer.py).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
