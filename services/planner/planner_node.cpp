@@ -295,6 +295,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
     s.planning_time_s(static_cast<float>(out->planning_seconds));
     s.candidates(static_cast<std::uint32_t>(out->candidates));
     s.iterations(static_cast<std::uint32_t>(out->iterations));
+    s.candidates_planned(static_cast<std::uint32_t>(out->candidates_planned));
   }
   const planning::PathTracker* tracker = loop_.tracker();
   s.path_segment(tracker != nullptr ? static_cast<std::uint32_t>(tracker->segment()) : 0u);

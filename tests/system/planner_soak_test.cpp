@@ -1,5 +1,6 @@
 // Issue 7's closed-loop figures over DDS, 60 s: a plain model trained in the simulator (collect +
-// train by the roachlab binary), then sim, radio_gateway, mocap and the planner in MPC mode as
+// train by the roachlab binary), then sim, radio_gateway, mocap and the planner with the default
+// MPC (mppi, its tuned settings) as
 // separate processes. The planner must never miss its command deadline while it is driving, and
 // the gateway reports the loop latency (mocap frame received -> command bytes written to the
 // radio) as p50 / p99. Label "long" (about 80 s): ctest --test-dir build -L long
@@ -89,18 +90,20 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
         prev.planning_time_s() * 1e3);
   }
   std::size_t cut = 0;
-  std::uint32_t fewest = 500;
+  std::uint32_t fewest = 1u << 30, planned = 0;
   for (const auto& st : steps) {
     if (!st.active())
       continue;
     ++active;
     planning_max = std::max(planning_max, static_cast<double>(st.planning_time_s()));
-    if (st.candidates() < 500)
+    EXPECT_EQ(st.planner(), "mppi");
+    planned = st.candidates_planned();
+    if (st.candidates() < st.candidates_planned())
       ++cut;
     fewest = std::min(fewest, st.candidates());
   }
-  std::printf("time budget: %zu of %zu steps cut short, fewest candidates %u of 500\n", cut, active,
-              fewest);
+  std::printf("time budget: %zu of %zu steps cut short, fewest candidates %u of %u\n", cut, active,
+              fewest, planned);
   std::printf(
       "60 s over DDS: %zu planning steps, planning time max %.1f ms; planner offered "
       "deadline misses %llu; gateway: requested deadline misses %llu, loop latency p50 %.1f ms "
@@ -114,7 +117,7 @@ TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
       static_cast<unsigned long long>(counter_of(gw, "failsafe_entries")));
   EXPECT_GT(active, 550u);  // ~10 Hz for 60 s
   // The budget is for the rare stalled step: on a machine with room, nearly every step plans
-  // with all 500 candidates.
+  // with all its candidates.
   EXPECT_LE(cut, active / 20);
   EXPECT_EQ(counter_of(pl, "offered_deadline_misses"), 0u);
   // The receiving side too (its status of up to a second before the end: the gateway's final
