@@ -10,6 +10,7 @@ add_library(roachlab_data STATIC
   src/evaluation.cpp
   src/json.cpp
   src/lab_import.cpp
+  src/model_kinds.cpp
   src/training_data.cpp)
 add_library(roachlab::data ALIAS roachlab_data)
 target_include_directories(roachlab_data PUBLIC include PRIVATE src)

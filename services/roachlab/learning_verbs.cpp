@@ -14,6 +14,7 @@
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
 #include "roachlab/experiments/plot.hpp"
 #include "roachlab/learning/model.hpp"
@@ -149,7 +150,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->required()
         ->check(CLI::ExistingDirectory);
     cmd->add_option("--model", *kind, "plain, onehot or image")
-        ->check(CLI::IsMember({"plain", "onehot", "image"}))
+        ->check(CLI::IsMember(data::model_kind_names()))
         ->capture_default_str();
     cmd->add_option("--out", *out, "Model file to write")->required();
     cmd->add_option("--epochs", ts->epochs, "Epochs")
@@ -178,23 +179,14 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                           more.info.feature_dim > 0 ? more.features_of(r) : nullptr);
              }
            }
+           const data::ModelKindEntry& entry = data::model_kind(*kind);
            std::unique_ptr<learning::DynamicsModel> model;
-           data::Conditioning cond = data::Conditioning::kNone;
-           if (*kind == "plain") {
-             model = std::make_unique<learning::PlainModel>();
-           } else if (*kind == "onehot") {
-             model = std::make_unique<learning::OneHotConditionedModel>();
-             cond = data::Conditioning::kOneHot;
-           } else {
-             learning::ImageModelSettings s;
-             s.conditioning_dim = ds.info.feature_dim;
-             if (s.conditioning_dim <= 0) {
-               throw std::invalid_argument("--model image needs a dataset with terrain features");
-             }
-             model = std::make_unique<learning::ImageConditionedModel>(s);
-             cond = data::Conditioning::kFeatures;
+           try {
+             model = entry.make(ds.info, learning::PlainModelSettings{}.seed);
+           } catch (const std::invalid_argument& e) {
+             throw std::invalid_argument("--model " + *kind + ": " + e.what());
            }
-           const auto td = data::to_training_data(ds, cond);
+           const auto td = data::to_training_data(ds, entry.conditioning);
            ts->input_noise = *noise;
            ts->on_epoch = [total = ts->epochs](const learning::EpochReport& e) {
              std::printf("epoch %3d/%d  train %.5f  validation %.5f  (%.1f s)\n", e.epoch, total,
@@ -225,10 +217,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         {cmd, [data_dir, model_file] {
            const auto ds = data::load_dataset(*data_dir);
            const auto model = learning::load_model(*model_file);
-           const auto cond = model->conditioning_dim() == 0 ? data::Conditioning::kNone
-                             : model->kind() == learning::ModelKind::kOneHotConditioned
-                                 ? data::Conditioning::kOneHot
-                                 : data::Conditioning::kFeatures;
+           const auto cond = data::conditioning_of(*model);
            const auto c = data::conditioning_matrix(ds, cond);
            std::vector<data::Evaluation> evs;
            evs.push_back(data::evaluate("no change", data::no_change_predictor(), ds, c));

@@ -13,6 +13,7 @@
 
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
+#include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
 #include "roachlab/learning/training.hpp"
 #include "roachlab/planning/baselines.hpp"
@@ -193,22 +194,6 @@ std::map<std::string, Recipe> recipes(const SuiteSettings& s) {
   return r;
 }
 
-std::unique_ptr<learning::DynamicsModel> make_model(const std::string& kind, std::uint64_t seed) {
-  if (kind == "plain") {
-    learning::PlainModelSettings ps;
-    ps.seed = seed;
-    return std::make_unique<learning::PlainModel>(ps);
-  }
-  if (kind == "onehot") {
-    learning::OneHotModelSettings hs;
-    hs.seed = seed;
-    return std::make_unique<learning::OneHotConditionedModel>(hs);
-  }
-  learning::ImageModelSettings is;
-  is.seed = seed;
-  return std::make_unique<learning::ImageConditionedModel>(is);
-}
-
 twin::CameraConfig camera_config() {
   return twin::CameraConfig{};
 }
@@ -313,10 +298,9 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
       ptrs.push_back(&p);
     const data::Dataset joined = data::concat_datasets(ptrs);
     SuiteModel m;
-    m.conditioning = r.kind == "plain"    ? data::Conditioning::kNone
-                     : r.kind == "onehot" ? data::Conditioning::kOneHot
-                                          : data::Conditioning::kFeatures;
-    m.model = make_model(r.kind, mix(s.seed ^ hash_string(id)));
+    const data::ModelKindEntry& kind = data::model_kind(r.kind);
+    m.conditioning = kind.conditioning;
+    m.model = kind.make(joined.info, mix(s.seed ^ hash_string(id)));
     const learning::TrainingData td = data::to_training_data(joined, m.conditioning);
     learning::TrainSettings ts;
     ts.epochs = s.epochs;

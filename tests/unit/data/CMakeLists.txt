@@ -6,6 +6,7 @@ if(NOT ROACHLAB_DATA_PYTHON3)
 endif()
 
 roachlab_add_gtest(data_dataset_test SOURCES test_dataset.cpp LIBS roachlab_data LABELS unit)
+roachlab_add_gtest(data_model_kinds_test SOURCES test_model_kinds.cpp LIBS roachlab_data LABELS unit)
 target_compile_definitions(data_dataset_test PRIVATE
                            ROACHLAB_DATA_PYTHON3="${ROACHLAB_DATA_PYTHON3}")
 roachlab_add_gtest(data_lab_import_test SOURCES test_lab_import.cpp LIBS roachlab_data
