@@ -3,10 +3,11 @@
 // the executed path must agree within 20% (mean over the runs) on the straight and the left path
 // on carpet. The lockstep runs model the live system's command latency (RunSettings::
 // command_delay, 25 ms: the planner releases each command 15 ms after its tick, and mocap
-// frame -> command bytes at the radio is 17-24 ms p50 over DDS). Both sides use the MPC's
-// pure-pursuit heading reference (heading_lookahead 0.2 m): with the paper's heading term single
-// runs vary too much (coefficient of variation up to 0.65 on the left path) for 20% to be
-// resolvable in a test's time (docs/planner.md). The test prints the ratio's standard error. Label
+// frame -> command bytes at the radio is 17-24 ms p50 over DDS). Both sides run the planner
+// service's default: the default planner (planning::kDefaultPlanner) with its tuned settings,
+// which include the pure-pursuit heading reference (with the paper's heading term single runs
+// vary too much for 20% to be resolvable in a test's time, docs/planner.md). The test prints the
+// ratio's standard error. Label
 // `long` (~8 min with 16 runs per path):
 //   ctest --test-dir build -L long -R PlannerParity
 // Env: ROACHLAB_PARITY_RUNS, ROACHLAB_PARITY_FIRST_SEED, ROACHLAB_PARITY_DUMP (per-run traces).
