@@ -10,6 +10,7 @@
 #include <new>
 #include <string>
 
+#include "new_counter.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/planning/critics.hpp"
 #include "roachlab/planning/mpc.hpp"
@@ -22,24 +23,6 @@ namespace rl = roachlab::learning;
 namespace rs = roachlab::state;
 using planning_test::pose_state;
 using planning_test::UnicycleModel;
-
-// Counts operator new calls (the planners' hot loop must not allocate).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-static std::atomic<long> g_news{0};
-void* operator new(std::size_t n) {
-  ++g_news;
-  if (void* p = std::malloc(n ? n : 1))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
 
 namespace {
 
