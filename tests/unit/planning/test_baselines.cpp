@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "roachlab/planning/baselines.hpp"
@@ -44,8 +46,14 @@ TEST(PlanningDifferentialDrive, TurnsTowardThePath) {
   EXPECT_GT(out.action[0], out.action[1]);
   // Far off: the turn saturates at max_turn and the setpoints stay within bounds.
   out = dd.act(input(&task, pose_state(0.5, 5.0, 0.0)));
+  EXPECT_DOUBLE_EQ(out.action[0], std::min(9.0, v + dd.settings().max_turn));
+  EXPECT_DOUBLE_EQ(out.action[1], std::max(2.0, v - dd.settings().max_turn));
+  rp::DifferentialDriveSettings fast;
+  fast.nominal = 6.0;
+  rp::DifferentialDrive dd6(fast);
+  out = dd6.act(input(&task, pose_state(0.5, 5.0, 0.0)));
   EXPECT_DOUBLE_EQ(out.action[0], 9.0);  // 6 + 3.5 clamped to the 9 rev/s bound
-  EXPECT_DOUBLE_EQ(out.action[1], v - dd.settings().max_turn);
+  EXPECT_DOUBLE_EQ(out.action[1], 6.0 - fast.max_turn);
   rp::DifferentialDriveSettings tight;
   tight.left = {2.0, 7.0};
   tight.right = {2.0, 7.0};

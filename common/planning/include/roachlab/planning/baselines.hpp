@@ -14,12 +14,13 @@ namespace roachlab::planning {
 // segment direction) (> 0: pointing left of it), the turn command (> 0 = turn left, CCW) is
 //   u = clamp(-(k_lateral e_lat + k_heading e_h), -max_turn, max_turn)
 // and the setpoints are left = nominal - u, right = nominal + u, each clamped to its bounds
-// (moving the right legs faster turns the robot left). Defaults: tuned on carpet in the
-// simulator (docs/planner.md "Differential drive").
+// (moving the right legs faster turns the robot left). Defaults: retuned on carpet in the
+// simulator with the live stack's 25 ms command delay and the sampling planners' tuning seeds,
+// the best straight + left sum of the grid (docs/planner.md "Differential drive").
 struct DifferentialDriveSettings {
-  double nominal = 6.0;    // leg rate on the path [rev/s]
-  double k_lateral = 8.0;  // [rev/s per m]
-  double k_heading = 6.0;  // [rev/s per rad]
+  double nominal = 3.5;     // leg rate on the path [rev/s]
+  double k_lateral = 16.0;  // [rev/s per m]
+  double k_heading = 6.0;   // [rev/s per rad]
   double max_turn = 3.5;   // |u| limit [rev/s]
   ActionBounds left{};     // output clamp per side [rev/s]
   ActionBounds right{};
