@@ -17,6 +17,7 @@
 namespace rp = roachlab::planning;
 namespace rl = roachlab::learning;
 namespace rs = roachlab::state;
+using planning_test::input;
 using planning_test::pose_state;
 using planning_test::UnicycleModel;
 
@@ -32,13 +33,6 @@ rp::SamplingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullp
   return rp::SamplingMpc(std::move(m), rp::make_sampler("rs", s), s);
 }
 
-rp::ControlInput input(const rp::Task& task, const rs::State& s, int segment = 0) {
-  rp::ControlInput in;
-  in.state = s;
-  in.task = &task;
-  in.segment = segment;
-  return in;
-}
 
 }  // namespace
 

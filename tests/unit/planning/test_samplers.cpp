@@ -21,6 +21,7 @@
 namespace rp = roachlab::planning;
 namespace rl = roachlab::learning;
 namespace rs = roachlab::state;
+using planning_test::input;
 using planning_test::pose_state;
 using planning_test::UnicycleModel;
 
@@ -64,13 +65,6 @@ std::vector<rs::Action> plan_quadratic(rp::Sampler& sampler, rp::ActionSet& a) {
   return plan;
 }
 
-rp::ControlInput input(const rp::Task& task, const rs::State& s, int segment = 0) {
-  rp::ControlInput in;
-  in.state = s;
-  in.task = &task;
-  in.segment = segment;
-  return in;
-}
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/state/state.hpp"
 
@@ -70,6 +71,16 @@ inline roachlab::state::State pose_state(double x, double y, double yaw) {
   s[st::kCosCrankL] = s[st::kCosCrankR] = 1.0;
   s[st::kVbat] = 3.9;
   return s;
+}
+
+// A controller input with the state, the task and the tracked segment (the rest default).
+inline roachlab::planning::ControlInput input(const roachlab::planning::Task& task,
+                                              const roachlab::state::State& s, int segment = 0) {
+  roachlab::planning::ControlInput in;
+  in.state = s;
+  in.task = &task;
+  in.segment = segment;
+  return in;
 }
 
 }  // namespace planning_test
