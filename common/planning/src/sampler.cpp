@@ -34,10 +34,6 @@ double SplitMix64::normal() {
   return r * std::cos(kTwoPi * u2);
 }
 
-const char* action_space_name(ActionSpace space) {
-  return space == ActionSpace::kSpeedTurn ? "speed-turn" : "left-right";
-}
-
 namespace {
 
 void check_shape(const SamplerShape& s) {

@@ -55,7 +55,6 @@ class SplitMix64 {
 // The space a Gaussian sampler draws in: the legs' rates, or speed = (left + right) / 2 and
 // turn = (right - left) / 2 (> 0 turns left), where noise on turn alone steers without slowing.
 enum class ActionSpace { kLeftRight, kSpeedTurn };
-const char* action_space_name(ActionSpace space);
 
 struct CemSettings {
   int iterations = 4;          // sample / refit rounds per step
