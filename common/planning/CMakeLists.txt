@@ -6,6 +6,7 @@ add_library(roachlab_planning STATIC
   src/baselines.cpp
   src/closed_loop.cpp
   src/controller.cpp
+  src/correction.cpp
   src/cost.cpp
   src/critics.cpp
   src/motion_model.cpp

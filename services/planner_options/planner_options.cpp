@@ -100,6 +100,11 @@ void PlannerOptions::add_to(CLI::App& app) {
         d.critics.w_terminal_remaining = s.critics.w_terminal_remaining;
       })
       ->check(CLI::Range(0.0, 1e6));
+  opt("--correction-gain", given_.correction.gain,
+      "Online pose-bias correction of the model: filter gain per step in [0, 1], 0 off "
+      "(docs/planner.md, \"Pose-bias correction\")",
+      [](MpcSettings& d, const MpcSettings& s) { d.correction.gain = s.correction.gain; })
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--min-rate", min_rate_, "Lowest leg-rate setpoint [rev/s]")
       ->check(CLI::Range(0.0, kFirmwareMaxRate))
       ->capture_default_str();
@@ -144,6 +149,8 @@ std::string PlannerOptions::describe(const std::string& planner, const planning:
     o << ", smooth " << s.critics.w_smooth;
   if (s.critics.w_terminal_lateral > 0 || s.critics.w_terminal_remaining > 0)
     o << ", terminal " << s.critics.w_terminal_lateral << " / " << s.critics.w_terminal_remaining;
+  if (s.correction.enabled())
+    o << ", pose correction " << s.correction.gain;
   o << ", rates " << s.left.min << "-" << s.left.max << " rev/s)";
   return o.str();
 }

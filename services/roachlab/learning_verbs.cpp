@@ -168,8 +168,13 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->check(CLI::Range(0.0, 0.9))
         ->capture_default_str();
     cmd->add_flag("--input-noise", *noise, "Gaussian input noise (noise-to-signal 0.01)");
+    auto weights = std::make_shared<std::string>();
+    cmd->add_option("--output-weights", *weights,
+                    "Loss weight per output, NAME=W,...: a state name, 'planar' (x, y, vx, vy, "
+                    "cos_yaw, sin_yaw, wz) or 'rest'; unnamed outputs weigh 1 (docs/learning.md)");
     verbs.push_back(
-        {cmd, [data_dirs, kind, out, ts, noise] {
+        {cmd, [data_dirs, kind, out, ts, noise, weights] {
+           ts->output_weights = data::parse_output_weights(*weights);
            data::Dataset ds = data::load_dataset(data_dirs->front());
            for (std::size_t i = 1; i < data_dirs->size(); ++i) {
              const auto more = data::load_dataset((*data_dirs)[i]);

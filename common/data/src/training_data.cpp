@@ -1,6 +1,10 @@
 #include "roachlab/data/training_data.hpp"
 
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
+
+#include "roachlab/state/state.hpp"
 
 namespace roachlab::data {
 
@@ -77,6 +81,61 @@ void set_rollout_features(
   ds.features = std::move(out);
   ds.info.feature_dim = feature_dim;
   ds.info.feature_extractor = extractor;
+}
+
+std::vector<float> parse_output_weights(const std::string& spec) {
+  if (spec.empty())
+    return {};
+  constexpr int kPlanar[] = {state::kX,      state::kY,      state::kVx, state::kVy,
+                             state::kCosYaw, state::kSinYaw, state::kWz};
+  std::vector<float> w(state::kStateDim, 1.0F);
+  std::vector<bool> named(state::kStateDim, false);
+  float rest = 1.0F;
+  std::istringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw std::invalid_argument("output weights: expected NAME=W, got '" + item + "'");
+    const std::string name = item.substr(0, eq);
+    float value = 0.0F;
+    try {
+      std::size_t used = 0;
+      value = std::stof(item.substr(eq + 1), &used);
+      if (used != item.size() - eq - 1)
+        throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw std::invalid_argument("output weights: '" + item.substr(eq + 1) + "' is not a number");
+    }
+    if (!(value > 0.0F) || !std::isfinite(value))
+      throw std::invalid_argument("output weights: " + name + " needs a finite weight > 0");
+    auto set = [&](int i) {
+      w[static_cast<std::size_t>(i)] = value;
+      named[static_cast<std::size_t>(i)] = true;
+    };
+    if (name == "rest") {
+      rest = value;
+    } else if (name == "planar") {
+      for (int i : kPlanar)
+        set(i);
+    } else {
+      int found = -1;
+      std::string known;
+      for (int i = 0; i < state::kStateDim; ++i) {
+        known += (i ? ", " : "") + std::string(state::state_name(i));
+        if (name == state::state_name(i))
+          found = i;
+      }
+      if (found < 0)
+        throw std::invalid_argument("output weights: unknown output '" + name +
+                                    "' (planar, rest, " + known + ")");
+      set(found);
+    }
+  }
+  for (int i = 0; i < state::kStateDim; ++i)
+    if (!named[static_cast<std::size_t>(i)])
+      w[static_cast<std::size_t>(i)] = rest;
+  return w;
 }
 
 }  // namespace roachlab::data

@@ -212,6 +212,16 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
   if (s.input_noise && !(s.noise_to_signal >= 0.0f)) {
     throw std::invalid_argument("TrainSettings: noise_to_signal must be >= 0");
   }
+  if (!s.output_weights.empty()) {
+    if (static_cast<int>(s.output_weights.size()) != model.output_dim())
+      throw std::invalid_argument("TrainSettings: output_weights needs one weight per output (" +
+                                  std::to_string(model.output_dim()) + ")");
+    for (float w : s.output_weights)
+      if (!(w > 0.0F) || !std::isfinite(w))
+        throw std::invalid_argument("TrainSettings: output weights must be finite and > 0");
+    if (!s.fit_normalization)
+      throw std::invalid_argument("TrainSettings: output_weights need fit_normalization");
+  }
   const RolloutSplit split = split_by_rollout(data.rollout_ids, s.validation_fraction, s.seed);
   if (split.train.empty())
     throw std::invalid_argument("train data: no training samples");
@@ -220,7 +230,14 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
   Matrix x_tr = gather_input(model, data, split.train);
   Matrix y_tr = gather(data.deltas, split.train);
   if (s.fit_normalization) {
-    model.set_normalizers(Normalizer::fit(x_tr), Normalizer::fit(y_tr));
+    Normalizer out = Normalizer::fit(y_tr);
+    if (!s.output_weights.empty()) {
+      Vector sd = out.stddev();
+      for (Eigen::Index j = 0; j < sd.size(); ++j)
+        sd(j) /= std::sqrt(s.output_weights[static_cast<std::size_t>(j)]);
+      out = Normalizer(out.mean(), sd);
+    }
+    model.set_normalizers(Normalizer::fit(x_tr), out);
   }
   model.input_normalizer().normalize(x_tr, x_tr);
   model.output_normalizer().normalize(y_tr, y_tr);

@@ -26,6 +26,7 @@ const MpcSettings& checked(const MpcSettings& s) {
   if (s.budget_chunk < 1)
     throw std::invalid_argument("mpc: budget_chunk must be >= 1");
   validate(s.critics);
+  validate(s.correction);
   return s;
 }
 
@@ -61,12 +62,29 @@ void copy_points(const RolloutPoints& p, Eigen::Index i, ControlOutput& out) {
         std::atan2(static_cast<double>(p.sin_yaw(i, h)), static_cast<double>(p.cos_yaw(i, h)))};
 }
 
+// The model, wrapped in the pose-bias correction when it is on (`corrected` then points at it).
+std::unique_ptr<MotionModel> with_correction(std::unique_ptr<MotionModel> model,
+                                             const PoseCorrectionSettings& c,
+                                             CorrectedMotionModel*& corrected) {
+  if (!c.enabled() || !model)
+    return model;
+  auto wrapped = std::make_unique<CorrectedMotionModel>(std::move(model));
+  corrected = wrapped.get();
+  return wrapped;
+}
+
+Pose2 pose_of(const state::State& s) {
+  return {s[state::kX], s[state::kY], std::atan2(s[state::kSinYaw], s[state::kCosYaw])};
+}
+
 }  // namespace
 
 SamplingMpc::SamplingMpc(std::unique_ptr<MotionModel> model, std::unique_ptr<Sampler> sampler,
                          const MpcSettings& settings)
     : settings_(checked(settings)),
-      engine_(std::move(model), shape_of(settings_)),
+      engine_(with_correction(std::move(model), settings_.correction, corrected_),
+              shape_of(settings_)),
+      estimator_(settings_.correction),
       sampler_(std::move(sampler)),
       critics_(settings_.critics) {
   if (!sampler_)
@@ -81,6 +99,10 @@ SamplingMpc::SamplingMpc(std::unique_ptr<MotionModel> model, std::unique_ptr<Sam
 
 void SamplingMpc::reset() {
   sampler_->reset();
+  estimator_.reset();
+  prev_step_ = -1;
+  if (corrected_ != nullptr)
+    corrected_->set_bias({});
 }
 
 void SamplingMpc::act(const ControlInput& in, ControlOutput& out) {
@@ -93,6 +115,13 @@ void SamplingMpc::act(const ControlInput& in, ControlOutput& out) {
                                  std::chrono::duration<double>(settings_.time_budget_s));
   const Eigen::Index n = settings_.samples;
 
+  const Pose2 now = pose_of(in.state);
+  if (corrected_ != nullptr) {
+    // Learn from the previous step only if it was the step just before (no gap, no restart).
+    if (prev_step_ >= 0 && in.step == prev_step_ + 1)
+      estimator_.observe(prev_pose_, prev_predicted_, now);
+    corrected_->set_bias(estimator_.bias());
+  }
   engine_.begin_step(in.state, in.executing, in.conditioning);
   sampler_->begin_step(in.executing);
   CriticInput ci{in.task, in.segment, &engine_.points(), &actions_, in.executing};
@@ -133,6 +162,13 @@ void SamplingMpc::act(const ControlInput& in, ControlOutput& out) {
     critics_.score(single, plan_costs_);
     copy_points(engine_.single_points(), 0, out);
     copy_costs(plan_costs_, 0, out);
+  }
+  if (corrected_ != nullptr) {
+    prev_step_ = out.predicted.empty() ? -1 : in.step;
+    prev_pose_ = now;
+    if (!out.predicted.empty())
+      prev_predicted_ = {out.predicted.front().x, out.predicted.front().y,
+                         out.predicted.front().yaw};
   }
   out.candidates = candidates;
   out.candidates_planned = settings_.samples * sampler_->iterations();

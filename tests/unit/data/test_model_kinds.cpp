@@ -1,9 +1,12 @@
-// The model-kind table: names, conditioning, constructors and their errors.
+// The model-kind table: names, conditioning, constructors and their errors; the output-weight
+// specs of `roachlab train --output-weights`.
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "roachlab/data/model_kinds.hpp"
+#include "roachlab/data/training_data.hpp"
+#include "roachlab/state/state.hpp"
 
 namespace rd = roachlab::data;
 namespace rl = roachlab::learning;
@@ -43,5 +46,32 @@ TEST(DataModelKinds, DataThatCannotFeedAKindIsAClearError) {
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("plain, onehot, image"), std::string::npos);
+  }
+}
+
+TEST(DataOutputWeights, NamesGroupsAndTheRest) {
+  namespace st = roachlab::state;
+  EXPECT_TRUE(roachlab::data::parse_output_weights("").empty());
+  const auto w = roachlab::data::parse_output_weights("planar=2,rest=0.5,bemf_l=3");
+  ASSERT_EQ(w.size(), static_cast<std::size_t>(st::kStateDim));
+  for (int i : {st::kX, st::kY, st::kVx, st::kVy, st::kCosYaw, st::kSinYaw, st::kWz})
+    EXPECT_EQ(w[static_cast<std::size_t>(i)], 2.0F) << st::state_name(i);
+  EXPECT_EQ(w[st::kBemfL], 3.0F);
+  EXPECT_EQ(w[st::kZ], 0.5F);
+  EXPECT_EQ(w[st::kVbat], 0.5F);
+  // Without "rest" the outputs not named weigh 1.
+  const auto one = roachlab::data::parse_output_weights("x=4");
+  EXPECT_EQ(one[st::kX], 4.0F);
+  EXPECT_EQ(one[st::kY], 1.0F);
+}
+
+TEST(DataOutputWeights, BadSpecsAreClearErrors) {
+  using roachlab::data::parse_output_weights;
+  for (const char* bad : {"x", "=1", "x=", "x=abc", "x=1.5q", "x=0", "x=-1", "x=nan", "nope=1"})
+    EXPECT_THROW(parse_output_weights(bad), std::invalid_argument) << bad;
+  try {
+    parse_output_weights("nope=1");
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cos_yaw"), std::string::npos) << e.what();
   }
 }

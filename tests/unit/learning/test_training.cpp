@@ -214,6 +214,53 @@ TEST(LearningTraining, OneHotModelUsesTheTerrainLabel) {
   EXPECT_LT(r_oh.final_validation_loss(), r_plain.final_validation_loss());
 }
 
+// Per-output loss weights live in the output normaliser (std / sqrt(w)): the raw-unit predictions
+// keep their scale, and the fit spends its capacity on the heavily weighted outputs.
+TEST(LearningTraining, OutputWeightsScaleTheNormaliserAndSteerTheFit) {
+  const TrainingData data = small_data();
+  PlainModelSettings ms = small_plain();
+  ms.hidden = {16};  // small enough that the outputs compete for capacity
+  PlainModel plain(ms), weighted(ms);
+  TrainSettings t = quick(15);
+  train(plain, data, t);
+  const int n = plain.output_dim();
+  t.output_weights.assign(static_cast<std::size_t>(n), 0.05F);
+  const int favoured = 3;
+  t.output_weights[favoured] = 20.0F;
+  train(weighted, data, t);
+  const Vector& sd = plain.output_normalizer().stddev();
+  const Vector& sdw = weighted.output_normalizer().stddev();
+  EXPECT_EQ(plain.output_normalizer().mean(), weighted.output_normalizer().mean());
+  for (int j = 0; j < n; ++j)
+    EXPECT_NEAR(sdw(j), sd(j) / std::sqrt(t.output_weights[static_cast<std::size_t>(j)]),
+                1e-5 * sd(j));
+  // Error of each output in units of its own spread, on the same samples.
+  auto rel_error = [&](const PlainModel& m, int j) {
+    const Matrix pred = m.predict(data.states.leftCols(1000), data.actions.leftCols(1000));
+    const Eigen::ArrayXf e = (pred.row(j) - data.deltas.row(j).leftCols(1000)).array() / sd(j);
+    return std::sqrt(e.square().mean());
+  };
+  double others_plain = 0.0, others_weighted = 0.0;
+  for (int j = 0; j < n; ++j) {
+    if (j == favoured)
+      continue;
+    others_plain += rel_error(plain, j);
+    others_weighted += rel_error(weighted, j);
+  }
+  EXPECT_LT(rel_error(weighted, favoured), rel_error(plain, favoured));
+  EXPECT_GT(others_weighted, others_plain);
+
+  TrainSettings bad = quick(1);
+  bad.output_weights = {1.0F, 2.0F};
+  EXPECT_THROW(train(weighted, data, bad), std::invalid_argument);
+  bad.output_weights.assign(static_cast<std::size_t>(n), 1.0F);
+  bad.output_weights[0] = 0.0F;
+  EXPECT_THROW(train(weighted, data, bad), std::invalid_argument);
+  bad.output_weights[0] = 1.0F;
+  bad.fit_normalization = false;
+  EXPECT_THROW(train(weighted, data, bad), std::invalid_argument);
+}
+
 TEST(LearningTraining, RejectsInconsistentData) {
   TrainingData data = small_data(4);
   PlainModel m(small_plain());

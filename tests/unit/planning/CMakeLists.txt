@@ -6,6 +6,8 @@ roachlab_add_gtest(planning_cost_test SOURCES test_cost.cpp LIBS ${planning_test
                    LABELS unit)
 roachlab_add_gtest(planning_mpc_test SOURCES test_mpc.cpp LIBS ${planning_test_libs}
                    LABELS unit)
+roachlab_add_gtest(planning_correction_test SOURCES test_correction.cpp LIBS ${planning_test_libs}
+                   LABELS unit)
 roachlab_add_gtest(planning_samplers_test SOURCES test_samplers.cpp LIBS ${planning_test_libs}
                    LABELS unit)
 roachlab_add_gtest(planning_baselines_test SOURCES test_baselines.cpp LIBS ${planning_test_libs}

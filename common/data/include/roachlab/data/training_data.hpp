@@ -32,4 +32,12 @@ void set_rollout_features(
     Dataset& ds, int feature_dim, const std::string& extractor,
     const std::function<std::vector<float>(std::int32_t rollout, std::int32_t terrain)>& features);
 
+// Per-output loss weights (learning::TrainSettings::output_weights) from a comma-separated list of
+// NAME=W: a state name (state::state_name, e.g. x, cos_yaw, wz), "planar" for the planar motion
+// the planner's cost sees (x, y, vx, vy, cos_yaw, sin_yaw, wz) or "rest" for every output not
+// named otherwise; outputs not covered weigh 1. Example: "planar=1,rest=0.2". An empty spec gives
+// an empty vector (all 1). Throws std::invalid_argument for an unknown name, a malformed entry or
+// a weight that is not finite and > 0.
+std::vector<float> parse_output_weights(const std::string& spec);
+
 }  // namespace roachlab::data

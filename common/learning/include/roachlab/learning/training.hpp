@@ -45,6 +45,11 @@ struct TrainSettings {
   double validation_fraction = 0.1;  // of the rollouts (rounded, at least 1 if > 0)
   int threads = 2;                   // threads splitting each batch's columns (1: bit-exact)
   bool fit_normalization = true;     // fit normalisers on the training split, else keep model's
+  // Per-output loss weights (empty: all 1; else output_dim values, each finite and > 0). The
+  // loss is the mean of w_j * e_j^2 over the normalised errors e_j. Implemented in the fitted
+  // output normaliser (std_j / sqrt(w_j)), so the saved model predicts in raw units as before
+  // and the losses reported are the weighted ones. Needs fit_normalization.
+  std::vector<float> output_weights;
   std::function<void(const EpochReport&)> on_epoch;
 };
 

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "roachlab/planning/controller.hpp"
+#include "roachlab/planning/correction.hpp"
 #include "roachlab/planning/cost.hpp"
 #include "roachlab/planning/critics.hpp"
 #include "roachlab/planning/motion_model.hpp"
@@ -53,6 +54,8 @@ struct MpcSettings {
   CriticSettings critics{};
   CemSettings cem{};
   MppiSettings mppi{};
+  // Online pose-bias correction of the model (correction.hpp; gain 0: off, the paper's MPC).
+  PoseCorrectionSettings correction{};
   // Free actions per candidate after the legacy rule.
   int free_actions() const { return legacy_horizon && fix_first_action ? horizon - 1 : horizon; }
 };
@@ -85,10 +88,19 @@ class SamplingMpc final : public Controller {
   int iterations_last_step() const { return iterations_; }
   // Model floating-point operations of one full act() (all iterations, for reports).
   double model_flops_per_step() const;
+  // The pose-bias correction (settings().correction): its estimate as used by the last act().
+  const PoseBiasEstimator& correction() const { return estimator_; }
 
  private:
   MpcSettings settings_;
+  CorrectedMotionModel* corrected_ = nullptr;  // inside engine_ when the correction is on
   RolloutEngine engine_;
+  PoseBiasEstimator estimator_;
+  // The previous act()'s step, pose and its prediction of this step's pose (the correction's
+  // one-step error).
+  std::int64_t prev_step_ = -1;
+  Pose2 prev_pose_{};
+  Pose2 prev_predicted_{};
   std::unique_ptr<Sampler> sampler_;
   CriticSet critics_;
   ActionSet actions_;  // H matrices of 2 x N
