@@ -9,22 +9,34 @@ int main(int argc, char** argv) {
   auto& cli = app.cli();
   std::string up = "y", version;
   std::vector<int> bodies;
-  cli.add_option("--server", cfg.server, "Motive's IPv4 address")->capture_default_str();
+  cli.add_option("--server", cfg.server,
+                 "Motive's IPv4 address (only its datagrams are read; others are counted in "
+                 "foreign_datagrams and dropped)")
+      ->check(CLI::Validator(
+          [](const std::string& s) {
+            return roachlab::mocap::is_ipv4_address(s) ? std::string()
+                                                       : "'" + s + "' is not an IPv4 address";
+          },
+          "IPV4"))
+      ->capture_default_str();
   cli.add_option("--command-port", cfg.command_port, "NatNet command port")->capture_default_str();
   cli.add_option("--data-port", cfg.data_port, "NatNet data port (multicast)")
       ->capture_default_str();
   cli.add_flag("--multicast", cfg.multicast, "Receive frames by multicast (else unicast)");
   cli.add_option("--multicast-group", cfg.multicast_group, "Multicast group")
+      ->check(CLI::ValidIPV4)
       ->capture_default_str();
   cli.add_option("--interface", cfg.interface_address,
                  "Local IPv4 address to bind and to join the multicast group on")
+      ->check(CLI::ValidIPV4)
       ->capture_default_str();
   cli.add_option("--natnet-version", version,
                  "Stream version, e.g. 3.0 or 4.1 (default: what SERVERINFO says)");
   cli.add_option("--up-axis", up, "Motive's up axis: y (Motive default) or z")
       ->check(CLI::IsMember({"y", "z"}))
       ->capture_default_str();
-  cli.add_option("--body", bodies, "Rigid-body id to publish (repeat; default: all)");
+  cli.add_option("--body", bodies, "Rigid-body id to publish (repeat; default: all)")
+      ->check(CLI::NonNegativeNumber);
   if (auto rc = app.parse(argc, argv))
     return *rc;
 

@@ -14,6 +14,7 @@ using Clock = std::chrono::steady_clock;
 MocapNode::MocapNode(runtime::ServiceApp& app, dds::Participant& participant, MocapConfig config)
     : app_(app),
       config_(std::move(config)),
+      filter_(config_.server, config_.command_port),
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())),
       writer_(participant.create_writer(dds::topics::kRigidBodyPose)),
       command_(config_.interface_address, 0),
@@ -21,7 +22,8 @@ MocapNode::MocapNode(runtime::ServiceApp& app, dds::Participant& participant, Mo
       version_(config_.version),
       malformed_(status_.counter("malformed_packets")),
       poses_published_(status_.counter("poses_published")),
-      connects_(status_.counter("connect_attempts")) {
+      connects_(status_.counter("connect_attempts")),
+      foreign_(status_.counter("foreign_datagrams")) {
   if (config_.multicast) {
     data_ = std::make_unique<io::UdpSocket>("0.0.0.0", config_.data_port, /*reuse=*/true);
     data_->join_multicast(config_.multicast_group, config_.interface_address == "0.0.0.0"
@@ -35,6 +37,17 @@ void MocapNode::send(const std::vector<std::uint8_t>& message) {
     command_.send_to(message.data(), message.size(), {config_.server, config_.command_port});
   } catch (const io::IoError& e) {
     status_.set_error(e.what());
+  }
+}
+
+void MocapNode::drop_foreign(const io::Endpoint& from) {
+  ++foreign_;
+  const auto now = Clock::now();
+  if (now - last_foreign_log_ > std::chrono::seconds(10)) {
+    log::warn("dropped a datagram from ", from.address, ":", from.port, ", not the mocap server ",
+              filter_.server(), ":", config_.command_port, " (", foreign_.load(),
+              " so far; status counter foreign_datagrams)");
+    last_foreign_log_ = now;
   }
 }
 
@@ -141,9 +154,15 @@ void MocapNode::run() {
         if ((fds[i].revents & POLLIN) == 0)
           continue;
         io::UdpSocket& s = i == 0 ? command_ : *data_;
-        const std::size_t n = s.receive(buf, sizeof(buf), nullptr, std::chrono::milliseconds(0));
-        if (n > 0)
+        io::Endpoint from;
+        const std::size_t n = s.receive(buf, sizeof(buf), &from, std::chrono::milliseconds(0));
+        if (n == 0)
+          continue;
+        if (filter_.accept(from.address, from.port,
+                           i == 0 ? mocap::Channel::kCommand : mocap::Channel::kData))
           handle(buf, n);
+        else
+          drop_foreign(from);
       }
     }
     if (Clock::now() - last_status > std::chrono::seconds(1)) {

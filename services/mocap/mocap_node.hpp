@@ -12,6 +12,7 @@
 #include "roachlab/dds/status_reporter.hpp"
 #include "roachlab/io/udp_socket.hpp"
 #include "roachlab/mocap/frame_converter.hpp"
+#include "roachlab/mocap/source_filter.hpp"
 #include "roachlab/runtime/service_app.hpp"
 
 namespace roachlab::mocapsvc {
@@ -37,10 +38,12 @@ class MocapNode {
  private:
   void send(const std::vector<std::uint8_t>& message);
   void handle(const std::uint8_t* data, std::size_t size);
+  void drop_foreign(const io::Endpoint& from);
   void publish_counters();
 
   runtime::ServiceApp& app_;
   MocapConfig config_;
+  mocap::SourceFilter filter_;  // only the server's datagrams are read
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::RigidBodyPose>> writer_;
   io::UdpSocket command_;
@@ -51,6 +54,8 @@ class MocapNode {
   std::atomic<std::uint64_t>& malformed_;
   std::atomic<std::uint64_t>& poses_published_;
   std::atomic<std::uint64_t>& connects_;
+  std::atomic<std::uint64_t>& foreign_;
+  std::chrono::steady_clock::time_point last_foreign_log_{};
 };
 
 }  // namespace roachlab::mocapsvc

@@ -3,14 +3,20 @@
 // keeps running, publishes every good frame as a RigidBodyPose in the world frame matching the
 // simulated robot, and its counters match what the server injected.
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "harness.hpp"
 #include "process.hpp"
+#include "roachlab/io/udp_socket.hpp"
+#include "roachlab/protocol/natnet.hpp"
 #include "roachlab/twin/realtime_twin.hpp"
 
 namespace {
@@ -97,6 +103,110 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   }
   EXPECT_GT(valid, 250);
   EXPECT_GT(invalid, 3);
+}
+
+// A relay in front of the twin's NatNet server stands for Motive (it forwards both ways, so the
+// mocap's command socket is known to the test); a forger on another port of the same host sends
+// SERVERINFO claiming another stream version and clock, and garbage, to that socket while frames
+// stream. The mocap reads none of it: it keeps its stream version, publishes every good frame,
+// and counts exactly the forged datagrams in foreign_datagrams.
+TEST(Mocap, DatagramsNotFromTheServerAreCountedAndDropped) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 6;
+  roachlab::twin::NatnetServerConfig server;
+  server.command_port = 0;
+  cfg.natnet = server;
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+
+  roachlab::io::UdpSocket front("127.0.0.1", 0);  // the address the mocap calls its server
+  roachlab::io::UdpSocket back("127.0.0.1", 0);   // the relay's side towards the twin
+  const roachlab::io::Endpoint twin_ep{"127.0.0.1", twin.natnet_command_port()};
+  std::mutex mutex;
+  std::optional<roachlab::io::Endpoint> client;
+  std::atomic<bool> stop{false};
+  std::thread relay([&] {
+    std::uint8_t buf[65536];
+    while (!stop) {
+      pollfd fds[2] = {{front.fd(), POLLIN, 0}, {back.fd(), POLLIN, 0}};
+      if (::poll(fds, 2, 50) <= 0)
+        continue;
+      roachlab::io::Endpoint from;
+      if (fds[0].revents & POLLIN) {
+        const std::size_t n = front.receive(buf, sizeof(buf), &from, 0ms);
+        if (n > 0) {
+          std::lock_guard<std::mutex> lock(mutex);
+          client = from;
+          back.send_to(buf, n, twin_ep);
+        }
+      }
+      if (fds[1].revents & POLLIN) {
+        const std::size_t n = back.receive(buf, sizeof(buf), &from, 0ms);
+        std::lock_guard<std::mutex> lock(mutex);
+        if (n > 0 && client)
+          front.send_to(buf, n, *client);
+      }
+    }
+  });
+
+  roachlab::dds::Participant participant(
+      roachlab::test::loopback_config("mocap_forgery_test", kDomain));
+  roachlab::test::Collector<roach::RigidBodyPose> pose_samples;
+  roachlab::test::Collector<roach::ServiceStatus> statuses;
+  auto pose_reader =
+      participant.create_reader(roachlab::dds::topics::kRigidBodyPose, pose_samples.callback());
+  auto status_reader =
+      participant.create_reader(roachlab::dds::topics::kServiceStatus, statuses.callback());
+  ChildProcess mocap(
+      roachlab::test::service_argv({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
+                                    std::to_string(front.local_port()), "--interface", "127.0.0.1"},
+                                   kDomain));
+  std::this_thread::sleep_for(1500ms);
+  std::optional<roachlab::io::Endpoint> target;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    target = client;
+  }
+  ASSERT_TRUE(target.has_value()) << "the mocap never contacted its server";
+
+  namespace natnet = roachlab::protocol::natnet;
+  natnet::ServerInfo forged;
+  forged.app_name = "evil";
+  forged.natnet_version = {2, 0, 0, 0};
+  forged.clock_frequency = 1;
+  const auto payload = natnet::encode_server_info(forged);
+  ASSERT_TRUE(payload.ok());
+  const auto info = natnet::encode_message(
+      natnet::MessageId::server_info,
+      roachlab::protocol::ByteSpan(payload.value().data(), payload.value().size()));
+  ASSERT_TRUE(info.ok());
+  const std::uint8_t garbage[] = {7, 0, 3, 0, 1, 2, 3};
+  roachlab::io::UdpSocket forger("127.0.0.1", 0);
+  const std::size_t before = pose_samples.samples().size();
+  constexpr int kForged = 40;
+  for (int i = 0; i < kForged; ++i) {
+    if (i % 2 == 0)
+      forger.send_to(info.value().data(), info.value().size(), *target);
+    else
+      forger.send_to(garbage, sizeof(garbage), *target);
+    std::this_thread::sleep_for(25ms);  // 1 s of forgery
+  }
+  std::this_thread::sleep_for(2500ms);  // frames keep coming; counters are published each second
+  const std::size_t during = pose_samples.samples().size() - before;
+  ASSERT_TRUE(mocap.running());
+  mocap.kill(SIGTERM);
+  EXPECT_EQ(mocap.wait(5s), 0);
+  stop = true;
+  relay.join();
+  twin.stop();
+
+  // 3.5 s at 120 Hz: nearly every frame still becomes a pose.
+  EXPECT_GT(during, 350u);
+  const auto st = roachlab::test::latest_status(statuses.samples(), "mocap");
+  EXPECT_EQ(roachlab::test::counter_of(st, "foreign_datagrams"),
+            static_cast<std::uint64_t>(kForged));
+  EXPECT_EQ(roachlab::test::counter_of(st, "malformed_packets"), 0u);
+  EXPECT_EQ(roachlab::test::counter_of(st, "natnet_version_x100"), 300u);
 }
 
 }  // namespace
