@@ -23,3 +23,7 @@ target_compile_definitions(status_reporter_test PRIVATE ROACHLAB_QOS_FILE_PATH="
 
 roachlab_add_gtest(twin_radio_test SOURCES twin_radio_test.cpp LIBS roachlab_twin roachlab_radio
   LABELS integration TIMEOUT 120)
+
+roachlab_add_gtest(deadline_counter_test SOURCES deadline_counter_test.cpp LIBS roachlab_dds
+  LABELS integration TIMEOUT 60)
+target_compile_definitions(deadline_counter_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")

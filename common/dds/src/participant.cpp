@@ -290,6 +290,11 @@ class ReaderListener : public fdds::DataReaderListener {
   }
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& status) override {
+    // DDS keeps reporting an instance whose writer has left (or lost liveliness) every deadline
+    // period forever; such a writer is reported by the matched / liveliness counters, and an idle
+    // reader's deadline count stays flat.
+    if (counters.current_matches.load() <= 0 || counters.alive_writers.load() <= 0)
+      return;
     counters.deadline_missed += 1;
     core_.emit({EventKind::kDeadlineMissed, false, topic_, "requested deadline missed",
                 static_cast<std::int64_t>(status.total_count)});

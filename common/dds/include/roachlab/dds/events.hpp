@@ -36,6 +36,7 @@ struct EndpointCounters {
   std::atomic<std::uint64_t> matched{0};
   std::atomic<std::uint64_t> unmatched{0};
   std::atomic<std::int32_t> current_matches{0};
+  // Deadline misses while a writer is matched and alive (a writer that left is not a miss).
   std::atomic<std::uint64_t> deadline_missed{0};
   std::atomic<std::uint64_t> liveliness_lost{0};
   std::atomic<std::uint64_t> liveliness_recovered{0};
