@@ -31,8 +31,10 @@ int main(int argc, char** argv) {
                  "PathSpec)")
       ->check(CLI::IsMember({"straight", "left", "right", "zigzag", "none"}))
       ->capture_default_str();
-  cli.add_option("--waypoints", cfg.waypoints_file, "Custom path file, 'x y' per line [m]")
-      ->check(CLI::ExistingFile);
+  cli.add_option("--waypoints", cfg.waypoints_file,
+                 "Custom path file, 'x y' per line [m] (at most 1 MiB, 10,000 points; checked at "
+                 "start-up)")
+      ->check(roachlab::cli::waypoint_file_check());
   cli.add_option("--path-scale", cfg.path_scale, "Scale the path (small arenas)")
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str();

@@ -59,6 +59,8 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     throw std::invalid_argument("--release-ms must be >= 0 and shorter than the period (1/rate)");
   release_ =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.release_s));
+  if (!config_.waypoints_file.empty())
+    waypoints_ = planning::read_waypoints(config_.waypoints_file);  // a bad file: no start
   // The loop's timing counters are reported from the start, 0 until something happens.
   for (const char* name : {"skipped_ticks", "stale_commands_dropped", "budget_cut_steps"})
     status_.set(name, 0);
@@ -348,7 +350,7 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
         roach::PathSpec spec;
         spec.name(config_.waypoints_file.substr(0, 32));
         spec.relative_to_start(true);
-        for (const auto& w : planning::read_waypoints(config_.waypoints_file)) {
+        for (const auto& w : waypoints_) {
           roach::Point2 q;
           q.x(w.x * config_.path_scale);
           q.y(w.y * config_.path_scale);

@@ -100,7 +100,8 @@ class PlannerNode {
   std::unique_ptr<planning::Controller> controller_;
   int conditioning_dim_ = 0;
   topic_inputs::TopicSampleConverter converter_;
-  planning::ClosedLoopStep loop_;  // the task, its tracker and the executed trajectory
+  planning::ClosedLoopStep loop_;            // the task, its tracker and the executed trajectory
+  std::vector<planning::Point2> waypoints_;  // --waypoints, read once at start-up
   std::uint32_t path_revision_ = 0;
   bool have_path_revision_ = false;
   learning::Vector last_features_;

@@ -155,4 +155,17 @@ std::string PlannerOptions::describe(const std::string& planner, const planning:
   return o.str();
 }
 
+CLI::Validator waypoint_file_check() {
+  return CLI::Validator(
+      [](const std::string& file) {
+        try {
+          planning::read_waypoints(file);
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      },
+      "WAYPOINTS");
+}
+
 }  // namespace roachlab::cli

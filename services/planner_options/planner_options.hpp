@@ -37,4 +37,9 @@ class PlannerOptions {
   std::vector<std::pair<CLI::Option*, Copy>> overrides_;
 };
 
+// A CLI11 check for --waypoints: the file must read and parse (planning::read_waypoints: at most
+// 1 MiB and 10,000 points), so a bad path file is a start-up error (exit 2) naming the file and
+// line, not a failure at the first pose.
+CLI::Validator waypoint_file_check();
+
 }  // namespace roachlab::cli

@@ -263,7 +263,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--waypoints", o->waypoints,
                     "Custom path file instead of --path ('x y' per line [m], in the start "
                     "pose's frame; the paper's weights 50, 10, 5)")
-        ->check(CLI::ExistingFile);
+        ->check(waypoint_file_check());
     cmd->add_option("--path-scale", o->scale, "Scale the path")->capture_default_str();
     cmd->add_option("--terrain", o->terrain, "Terrain")->capture_default_str();
     cmd->add_option("--runs", o->runs, "Runs (different seeds)")

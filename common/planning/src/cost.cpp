@@ -198,8 +198,12 @@ void PathTracker::update(double x, double y) {
   }
   t_ = pr.t;
   distance_ = pr.distance;
+  // Near the goal counts only once the tracked progress has come near it along the path, so a
+  // closed loop (goal = start) or a path whose end lies on an earlier segment is not finished
+  // at the first pass (issue 18).
   const Point2& g = path_.goal();
-  const bool at_goal = std::hypot(x - g.x, y - g.y) <= tolerance_;
+  const bool at_goal = std::hypot(x - g.x, y - g.y) <= tolerance_ &&
+                       remaining_length(path_, segment_, t_) <= 2.0 * tolerance_;
   const bool past_end = segment_ == path_.segment_count() - 1 && t_ >= 1.0;
   if (at_goal || past_end)
     finished_ = true;

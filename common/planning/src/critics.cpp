@@ -83,15 +83,6 @@ void validate(const CriticSettings& s) {
   check_weight(s.w_terminal_remaining, "w_terminal_remaining");
 }
 
-double remaining_length(const Path& path, int segment, double t) {
-  if (segment < 0 || segment >= path.segment_count())
-    throw std::out_of_range("critics: segment outside the path");
-  double rest = (1.0 - std::clamp(t, 0.0, 1.0)) * path.segment_length(segment);
-  for (int j = segment + 1; j < path.segment_count(); ++j)
-    rest += path.segment_length(j);
-  return rest;
-}
-
 CriticSet::CriticSet(const CriticSettings& settings) : settings_(settings) {
   validate(settings_);
   critics_.push_back(std::make_unique<PathCritic>(settings_.heading_lookahead));

@@ -1,5 +1,6 @@
 #include "roachlab/planning/paths.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -162,6 +163,9 @@ std::vector<Point2> parse_waypoints(const std::string& text, const std::string& 
                             "coordinates must be finite, got \"" + trim(raw) + "\"");
     if (!points.empty() && points.back().x == x && points.back().y == y)
       throw PathFormatError(source, line_no, "waypoint repeats the previous one");
+    if (points.size() >= kMaxWaypoints)
+      throw PathFormatError(source, line_no,
+                            "more than " + std::to_string(kMaxWaypoints) + " waypoints");
     points.push_back({x, y});
   }
   if (points.size() < 2)
@@ -170,15 +174,33 @@ std::vector<Point2> parse_waypoints(const std::string& text, const std::string& 
   return points;
 }
 
+double remaining_length(const Path& path, int segment, double t) {
+  if (segment < 0 || segment >= path.segment_count())
+    throw std::out_of_range("path: segment outside the path");
+  double rest = (1.0 - std::clamp(t, 0.0, 1.0)) * path.segment_length(segment);
+  for (int j = segment + 1; j < path.segment_count(); ++j)
+    rest += path.segment_length(j);
+  return rest;
+}
+
 std::vector<Point2> read_waypoints(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw PathFormatError(file.string(), 0, "is a directory, not a waypoint file");
   std::ifstream in(file, std::ios::binary);
   if (!in)
     throw PathFormatError(file.string(), 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read at most one byte more than the limit (a device such as /dev/zero never ends).
+  std::string text(kMaxWaypointFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad())
     throw PathFormatError(file.string(), 0, "read error");
-  return parse_waypoints(text.str(), file.string());
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxWaypointFileBytes)
+    throw PathFormatError(
+        file.string(), 0,
+        "larger than " + std::to_string(kMaxWaypointFileBytes) + " bytes: not a waypoint file");
+  return parse_waypoints(text, file.string());
 }
 
 }  // namespace roachlab::planning

@@ -225,3 +225,44 @@ TEST(PlanningCost, HeadingLookaheadPullsTowardsTheLine) {
   EXPECT_NEAR(pursuit.heading[1], 0.3, 1e-6);
   EXPECT_THROW(rp::score_candidates(kLine, 0, kW, pts, pursuit, -0.1), std::invalid_argument);
 }
+
+// A closed loop (last waypoint = first) is finished when the robot comes round, not at the
+// start; a path whose end lies on an earlier segment is finished at the end, not when the robot
+// first passes that point.
+TEST(PlanningTracker, ClosedAndSelfCrossingPathsFinishAtTheirEnd) {
+  const rp::Path loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}});
+  rp::PathTracker t(loop, 0.1);
+  t.update(0.0, 0.0);
+  EXPECT_FALSE(t.finished()) << "a loop is not done at its start";
+  // Walk round in 2 cm steps.
+  auto walk = [&](double x0, double y0, double x1, double y1) {
+    for (int i = 1; i <= 50; ++i) {
+      t.update(x0 + (x1 - x0) * i / 50.0, y0 + (y1 - y0) * i / 50.0);
+      if (t.finished())
+        return;
+    }
+  };
+  walk(0, 0, 1, 0);
+  walk(1, 0, 1, 1);
+  walk(1, 1, 0, 1);
+  EXPECT_FALSE(t.finished());
+  walk(0, 1, 0, 0);
+  EXPECT_TRUE(t.finished());
+  EXPECT_EQ(t.segment(), 3);
+
+  // The end (0.5, 0) lies on the first segment.
+  const rp::Path crossing({{0, 0}, {1, 0}, {1, 1}, {0.5, 1}, {0.5, 0}});
+  rp::PathTracker c(crossing, 0.1);
+  for (int i = 0; i <= 50; ++i) {
+    c.update(i / 50.0, 0.0);
+    EXPECT_FALSE(c.finished()) << "at x = " << i / 50.0;
+  }
+  for (int i = 1; i <= 50; ++i)
+    c.update(1.0, i / 50.0);
+  for (int i = 1; i <= 25; ++i)
+    c.update(1.0 - i / 50.0, 1.0);
+  for (int i = 1; i <= 50 && !c.finished(); ++i)
+    c.update(0.5, 1.0 - i / 50.0);
+  EXPECT_TRUE(c.finished());
+  EXPECT_EQ(c.segment(), 3);
+}

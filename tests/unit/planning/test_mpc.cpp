@@ -33,7 +33,6 @@ rp::SamplingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullp
   return rp::SamplingMpc(std::move(m), rp::make_sampler("rs", s), s);
 }
 
-
 }  // namespace
 
 // With a carpet-like turn rate (0.25 rad/s per rev/s of L - R) a 0.4 s horizon with the

@@ -151,3 +151,32 @@ TEST(PlanningPaths, ReadsWaypointFiles) {
     EXPECT_NE(std::string(e.what()).find("roachlab_no_such_path_file.txt"), std::string::npos);
   }
 }
+
+// A file given by mistake (a device that never ends, a directory, a huge log) is refused with
+// its name, after reading at most the size limit, never read on.
+TEST(PlanningPaths, RefusesFilesThatAreNotWaypointFiles) {
+  auto expect_refused = [](const std::filesystem::path& f, const std::string& what) {
+    try {
+      rp::read_waypoints(f);
+      FAIL() << f << ": no error";
+    } catch (const rp::PathFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_refused("/dev/zero", "larger than");
+  expect_refused(std::filesystem::temp_directory_path(), "directory");
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("roachlab_planning_big_" + std::to_string(::getpid()) + ".txt");
+  {
+    std::ofstream out(file);
+    for (std::size_t i = 0; i <= rp::kMaxWaypoints; ++i)
+      out << i << " 0\n";
+  }
+  expect_refused(file, "more than 10000 waypoints");
+  {
+    std::ofstream out(file);
+    out << "0 0\n1 0\n" << std::string(rp::kMaxWaypointFileBytes, '#') << "\n";
+  }
+  expect_refused(file, "larger than");
+  std::filesystem::remove(file);
+}

@@ -65,7 +65,6 @@ std::vector<rs::Action> plan_quadratic(rp::Sampler& sampler, rp::ActionSet& a) {
   return plan;
 }
 
-
 }  // namespace
 
 TEST(PlanningSamplers, NormalsHaveUnitVarianceAndAreSeeded) {

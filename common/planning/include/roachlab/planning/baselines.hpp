@@ -21,8 +21,8 @@ struct DifferentialDriveSettings {
   double nominal = 3.5;     // leg rate on the path [rev/s]
   double k_lateral = 16.0;  // [rev/s per m]
   double k_heading = 6.0;   // [rev/s per rad]
-  double max_turn = 3.5;   // |u| limit [rev/s]
-  ActionBounds left{};     // output clamp per side [rev/s]
+  double max_turn = 3.5;    // |u| limit [rev/s]
+  ActionBounds left{};      // output clamp per side [rev/s]
   ActionBounds right{};
 };
 

@@ -99,7 +99,9 @@ PathCostSummary executed_path_cost(const Path& path, const std::vector<Pose2>& t
 
 // The robot's own progress along the path (strict switching rule, at most one segment per
 // update, as the paper's code). Finished when within `finish_tolerance` of the last waypoint
-// or past the end of the last segment (t >= 1 there).
+// with at most 2 x finish_tolerance of the path left after the tracked point (so a closed loop
+// or a path ending on an earlier segment is not finished at the first pass), or past the end
+// of the last segment (t >= 1 there).
 class PathTracker {
  public:
   explicit PathTracker(Path path, double finish_tolerance = 0.1);

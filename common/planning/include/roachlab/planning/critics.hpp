@@ -70,8 +70,4 @@ class CriticSet {
   std::vector<std::unique_ptr<Critic>> critics_;
 };
 
-// Path length left after a point on `segment` with projection parameter t (clamped to [0, 1]):
-// (1 - t) * length(segment) + the lengths of the segments after it [m].
-double remaining_length(const Path& path, int segment, double t);
-
 }  // namespace roachlab::planning

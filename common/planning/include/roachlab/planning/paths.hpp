@@ -107,10 +107,20 @@ class PathFormatError : public std::runtime_error {
 };
 
 // Parses the text format above. `source` names the text in error messages ("<text>" by
-// default, the path for files). Throws PathFormatError for a bad line or fewer than 2 points.
+// default, the path for files). Throws PathFormatError for a bad line, fewer than 2 points or
+// more than kMaxWaypoints.
 std::vector<Point2> parse_waypoints(const std::string& text, const std::string& source = "<text>");
-// Reads a waypoint file at a path the caller gives. Throws PathFormatError (line 0) when the
-// file cannot be read.
+// Path length left after a point on `segment` with projection parameter t (clamped to [0, 1]):
+// (1 - t) * length(segment) + the lengths of the segments after it [m]. Throws std::out_of_range
+// for a segment outside the path.
+double remaining_length(const Path& path, int segment, double t);
+
+// Limits of a waypoint file / text: beyond them it is refused, not read on (a path given by
+// mistake as /dev/zero or a log file must not grow the planner's memory).
+inline constexpr std::size_t kMaxWaypointFileBytes = 1 << 20;  // 1 MiB
+inline constexpr std::size_t kMaxWaypoints = 10000;
+// Reads a waypoint file at a path the caller gives, at most kMaxWaypointFileBytes. Throws
+// PathFormatError (line 0) when the file cannot be read or is larger than that.
 std::vector<Point2> read_waypoints(const std::filesystem::path& file);
 
 }  // namespace roachlab::planning
