@@ -3,6 +3,9 @@
 # the simulator twin that stands in for the robot, OptiTrack and the camera; one log per service.
 #
 # usage: deploy/sim-lab.sh start|stop|status [--run-dir DIR] [--domain N] [--arena A] [--seed S]
+#   --run-dir  pid files, logs and the radio link; default $XDG_RUNTIME_DIR/roachlab-simlab (or
+#              /tmp/roachlab-simlab-$USER): created mode 700, and refused if it is a symlink, not
+#              yours or open to others
 #   start   starts sim, radio_gateway and mocap (in that order) in the background
 #   stop    SIGTERM to each (the gateway stops the robot), SIGKILL after 5 s
 #   status  `roachlab status` of every service on the domain
@@ -13,7 +16,8 @@ root=$(cd "$here/.." && pwd)
 build=${ROACHLAB_BUILD:-$root/build}
 cmd=${1:-}
 [ -n "$cmd" ] && shift
-run_dir=/tmp/roachlab-simlab
+run_dir=${XDG_RUNTIME_DIR:+$XDG_RUNTIME_DIR/roachlab-simlab}
+run_dir=${run_dir:-/tmp/roachlab-simlab-$(id -un)}
 domain=${ROACHLAB_DOMAIN:-42}
 arena=carpet
 seed=1
@@ -23,13 +27,34 @@ while [ $# -gt 0 ]; do
     --domain) domain=$2; shift ;;
     --arena) arena=$2; shift ;;
     --seed) seed=$2; shift ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "sim-lab.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
   shift
 done
 export ROACHLAB_DOMAIN=$domain ROACHLAB_TRANSPORT=${ROACHLAB_TRANSPORT:-loopback}
 natnet_port=$((15000 + domain))
+
+# The run directory must be ours alone: a name in /tmp can be planted by anyone (a symlink there
+# made root overwrite its target). Create it mode 700, or accept an existing one only if it is a
+# real directory, owned by us, with no group or other access.
+private_run_dir() {  # create: 1 to create it if missing
+  if [ -L "$run_dir" ]; then
+    echo "sim-lab.sh: $run_dir is a symbolic link; refusing to use it" >&2; exit 1
+  fi
+  if [ ! -e "$run_dir" ]; then
+    [ "$1" = 1 ] || return 1
+    mkdir -p -- "$(dirname -- "$run_dir")"
+    mkdir -m 700 -- "$run_dir" || { echo "sim-lab.sh: cannot create $run_dir" >&2; exit 1; }
+  fi
+  if [ ! -d "$run_dir" ] || [ ! -O "$run_dir" ]; then
+    echo "sim-lab.sh: $run_dir is not a directory of yours; refusing to use it" >&2; exit 1
+  fi
+  if [ -n "$(find "$run_dir" -maxdepth 0 -perm /077)" ]; then
+    echo "sim-lab.sh: $run_dir is open to other users (mode $(stat -c %a "$run_dir")); refusing to use it (chmod 700 it)" >&2
+    exit 1
+  fi
+}
 
 start_one() {  # name, binary, args...
   local name=$1; shift
@@ -47,7 +72,7 @@ case "$cmd" in
     for b in sim/sim radio_gateway/radio_gateway mocap/mocap roachlab/roachlab; do
       [ -x "$build/services/$b" ] || { echo "sim-lab.sh: $build/services/$b not built (run deploy/setup.sh)" >&2; exit 1; }
     done
-    mkdir -p "$run_dir"
+    private_run_dir 1
     echo "sim lab on DDS domain $domain ($ROACHLAB_TRANSPORT), run dir $run_dir"
     start_one sim "$build/services/sim/sim" --arena "$arena" --seed "$seed" \
       --radio-link "$run_dir/radio0" --natnet-port "$natnet_port"
@@ -58,6 +83,7 @@ case "$cmd" in
       --interface 127.0.0.1
     ;;
   stop)
+    private_run_dir 0 || { echo "  nothing to stop ($run_dir does not exist)"; exit 0; }
     for name in mocap radio_gateway sim; do
       f="$run_dir/$name.pid"
       [ -f "$f" ] || continue

@@ -2,6 +2,7 @@
 #include <sstream>
 
 #include "mocap_node.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("mocap", "mocap: OptiTrack NatNet -> RigidBodyPose");
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"y", "z"}))
       ->capture_default_str();
   cli.add_option("--body", bodies, "Rigid-body id to publish (repeat; default: all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(roachlab::cli_checks::NonNegativeNumber);
   if (auto rc = app.parse(argc, argv))
     return *rc;
 

@@ -4,6 +4,7 @@
 // -> MotorCommand + PlannerStatus.
 #include "planner_node.hpp"
 #include "planner_options.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("planner",
@@ -36,31 +37,31 @@ int main(int argc, char** argv) {
                  "start-up)")
       ->check(roachlab::cli::waypoint_file_check());
   cli.add_option("--path-scale", cfg.path_scale, "Scale the path (small arenas)")
-      ->check(CLI::Range(0.05, 10.0))
+      ->check(roachlab::cli_checks::Range(0.05, 10.0))
       ->capture_default_str();
   cli.add_option("--robot-id", cfg.robot_id, "Robot radio address")->capture_default_str();
   cli.add_option("--body-id", cfg.body_id, "Mocap rigid body (-1: the first one seen)")
       ->capture_default_str();
   cli.add_option("--rate", cfg.rate_hz, "Control rate [Hz]")
-      ->check(CLI::Range(1.0, 50.0))
+      ->check(roachlab::cli_checks::Range(1.0, 50.0))
       ->capture_default_str();
   cli.add_option("--expiry", cfg.expiry_s, "Command expiry after issue [s]")
-      ->check(CLI::Range(0.02, 2.0))
+      ->check(roachlab::cli_checks::Range(0.02, 2.0))
       ->capture_default_str();
   cli.add_option("--arena-half-size", arena, "Stop when |x| or |y| exceeds this [m]")
-      ->check(CLI::Range(0.2, 100.0))
+      ->check(roachlab::cli_checks::Range(0.2, 100.0))
       ->capture_default_str();
   cli.add_option("--release-ms", release_ms,
                  "Send each planned command this long after its tick, or when planned if later "
                  "(fixed input-to-command delay, evenly spaced commands, stops too; 0: as soon as "
                  "planned)")
-      ->check(CLI::Range(0.0, 90.0))
+      ->check(roachlab::cli_checks::Range(0.0, 90.0))
       ->capture_default_str();
   cli.add_option("--planning-budget-ms", budget_ms,
                  "MPC time budget per step [ms]: no further chunk of candidates starts after it, "
                  "so a step the machine slows down plans with fewer candidates instead of sending "
                  "late (0: always all N; docs/planner.md)")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1000.0))
       ->capture_default_str();
   cli.add_option("--plot", cfg.plot_file,
                  "Write desired vs executed path as a PNG when the path ends (finish or "

@@ -3,6 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "roachlab/runtime/cli_checks.hpp"
+
 namespace roachlab::cli {
 
 namespace {
@@ -25,10 +27,10 @@ void PlannerOptions::add_to(CLI::App& app) {
   };
   opt("--samples", given_.samples, "MPC candidates per iteration N",
       [](MpcSettings& d, const MpcSettings& s) { d.samples = s.samples; })
-      ->check(CLI::Range(1, 100000));
+      ->check(roachlab::cli_checks::Range(1, 100000));
   opt("--horizon", given_.horizon, "MPC horizon H: free actions after the one in flight",
       [](MpcSettings& d, const MpcSettings& s) { d.horizon = s.horizon; })
-      ->check(CLI::Range(1, 15));
+      ->check(roachlab::cli_checks::Range(1, 15));
   overrides_.emplace_back(
       app.add_flag(
           "--fix-first-action,!--no-fix-first-action", given_.fix_first_action,
@@ -44,32 +46,32 @@ void PlannerOptions::add_to(CLI::App& app) {
         d.cem.iterations = s.cem.iterations;
         d.mppi.iterations = s.cem.iterations;
       })
-      ->check(CLI::Range(1, 50));
+      ->check(roachlab::cli_checks::Range(1, 50));
   opt("--elites", given_.cem.elites, "CEM elites per iteration",
       [](MpcSettings& d, const MpcSettings& s) { d.cem.elites = s.cem.elites; })
-      ->check(CLI::Range(1, 100000));
+      ->check(roachlab::cli_checks::Range(1, 100000));
   opt("--temperature", given_.mppi.temperature, "MPPI temperature (cost units)",
       [](MpcSettings& d, const MpcSettings& s) { d.mppi.temperature = s.mppi.temperature; })
-      ->check(CLI::PositiveNumber);
+      ->check(roachlab::cli_checks::PositiveNumber);
   opt("--noise-correlation", given_.mppi.correlation,
       "CEM / MPPI noise correlation along the horizon [0, 1)",
       [](MpcSettings& d, const MpcSettings& s) {
         d.mppi.correlation = s.mppi.correlation;
         d.cem.correlation = s.mppi.correlation;
       })
-      ->check(CLI::Range(0.0, 0.999));
+      ->check(roachlab::cli_checks::Range(0.0, 0.999));
   opt("--sd-speed", given_.mppi.sd_speed, "CEM initial / MPPI noise sd of speed (or left) [rev/s]",
       [](MpcSettings& d, const MpcSettings& s) {
         d.mppi.sd_speed = s.mppi.sd_speed;
         d.cem.init_sd_speed = s.mppi.sd_speed;
       })
-      ->check(CLI::PositiveNumber);
+      ->check(roachlab::cli_checks::PositiveNumber);
   opt("--sd-turn", given_.mppi.sd_turn, "CEM initial / MPPI noise sd of turn (or right) [rev/s]",
       [](MpcSettings& d, const MpcSettings& s) {
         d.mppi.sd_turn = s.mppi.sd_turn;
         d.cem.init_sd_turn = s.mppi.sd_turn;
       })
-      ->check(CLI::PositiveNumber);
+      ->check(roachlab::cli_checks::PositiveNumber);
   overrides_.emplace_back(
       app.add_option("--action-space", space_,
                      "CEM / MPPI sampling space: speed-turn or left-right" + tuned)
@@ -84,34 +86,34 @@ void PlannerOptions::add_to(CLI::App& app) {
       [](MpcSettings& d, const MpcSettings& s) {
         d.critics.heading_lookahead = s.critics.heading_lookahead;
       })
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(roachlab::cli_checks::Range(0.0, 10.0));
   opt("--w-smooth", given_.critics.w_smooth, "Smoothness critic weight per (rev/s)^2",
       [](MpcSettings& d, const MpcSettings& s) { d.critics.w_smooth = s.critics.w_smooth; })
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(roachlab::cli_checks::Range(0.0, 1e6));
   opt("--w-terminal-lateral", given_.critics.w_terminal_lateral,
       "Terminal critic weight per m of final lateral offset",
       [](MpcSettings& d, const MpcSettings& s) {
         d.critics.w_terminal_lateral = s.critics.w_terminal_lateral;
       })
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(roachlab::cli_checks::Range(0.0, 1e6));
   opt("--w-terminal-remaining", given_.critics.w_terminal_remaining,
       "Terminal critic weight per m of path left after the horizon",
       [](MpcSettings& d, const MpcSettings& s) {
         d.critics.w_terminal_remaining = s.critics.w_terminal_remaining;
       })
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(roachlab::cli_checks::Range(0.0, 1e6));
   opt("--correction-gain", given_.correction.gain,
       "Online pose-bias correction of the model: filter gain per step in [0, 1], 0 off "
       "(docs/planner.md, \"Pose-bias correction\")",
       [](MpcSettings& d, const MpcSettings& s) { d.correction.gain = s.correction.gain; })
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(roachlab::cli_checks::Range(0.0, 1.0));
   app.add_option("--min-rate", min_rate_, "Lowest leg-rate setpoint [rev/s]")
-      ->check(CLI::Range(0.0, kFirmwareMaxRate))
+      ->check(roachlab::cli_checks::Range(0.0, kFirmwareMaxRate))
       ->capture_default_str();
   app.add_option("--max-rate", max_rate_,
                  "Highest leg-rate setpoint [rev/s] (firmware limit 12; keep within the model's "
                  "training data, 2-9 for the random-policy data)")
-      ->check(CLI::Range(0.0, kFirmwareMaxRate))
+      ->check(roachlab::cli_checks::Range(0.0, kFirmwareMaxRate))
       ->capture_default_str();
 }
 

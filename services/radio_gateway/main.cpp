@@ -4,6 +4,7 @@
 
 #include "gateway_node.hpp"
 #include "roachlab/core/log.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("radio_gateway",
@@ -24,21 +25,21 @@ int main(int argc, char** argv) {
   cli.add_option("--robot-address", robot_address, "Robot radio short address (also the robot id)")
       ->capture_default_str();
   cli.add_option("--timeout-ms", timeout_ms, "Failsafe after this long without a valid command")
-      ->check(CLI::Range(20, 5000))
+      ->check(roachlab::cli_checks::Range(20, 5000))
       ->capture_default_str();
   cli.add_option("--reply-timeout-ms", reply_timeout_ms, "Wait this long for a robot reply")
-      ->check(CLI::Range(5, 1000))
+      ->check(roachlab::cli_checks::Range(5, 1000))
       ->capture_default_str();
   cli.add_option("--period-ms", period_ms,
                  "Exchange period while no new command arrives: the current setpoint (or zero) is "
                  "sent again, so telemetry is at most this old (the planner's state uses it)")
-      ->check(CLI::Range(10, 1000))
+      ->check(roachlab::cli_checks::Range(10, 1000))
       ->capture_default_str();
   cli.add_option("--max-rate-hz", cfg.gate.max_rate_hz, "Clamp leg-rate setpoints to +/- this")
-      ->check(CLI::Range(0.0, 30.0))
+      ->check(roachlab::cli_checks::Range(0.0, 30.0))
       ->capture_default_str();
   cli.add_option("--max-pwm", cfg.gate.max_pwm, "Clamp open-loop duty to +/- this fraction")
-      ->check(CLI::Range(0.0, 0.95))
+      ->check(roachlab::cli_checks::Range(0.0, 0.95))
       ->capture_default_str();
   cli.add_option("--kp", cfg.link.gains.kp, "PID Kp (both sides)")->capture_default_str();
   cli.add_option("--ki", cfg.link.gains.ki, "PID Ki")->capture_default_str();

@@ -8,6 +8,7 @@
 
 #include "learning_verbs.hpp"
 #include "roachlab/experiments/suite.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 namespace roachlab::cli {
 namespace {
@@ -46,16 +47,16 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
   cmd->add_option("--only", o->only, "Experiments to run: fig5, table1, table2, fig7 (repeat)")
       ->check(CLI::IsMember({"fig5", "table1", "table2", "fig7"}));
   cmd->add_option("--runs", o->runs, "Runs per cell (default 10; smoke 2)")
-      ->check(CLI::Range(1, 1000));
+      ->check(roachlab::cli_checks::Range(1, 1000));
   cmd->add_option("--threads", o->threads, "Worker threads")
-      ->check(CLI::Range(1, 64))
+      ->check(roachlab::cli_checks::Range(1, 64))
       ->capture_default_str();
   cmd->add_option("--rollouts", o->rollouts, "Rollouts per terrain (default 200; smoke 20)")
-      ->check(CLI::Range(2, 100000));
+      ->check(roachlab::cli_checks::Range(2, 100000));
   cmd->add_option("--epochs", o->epochs, "Training epochs (default 50; smoke 5)")
-      ->check(CLI::Range(1, 10000));
+      ->check(roachlab::cli_checks::Range(1, 10000));
   cmd->add_option("--samples", o->samples, "MPC candidates N (default 500; smoke 100)")
-      ->check(CLI::Range(1, 100000));
+      ->check(roachlab::cli_checks::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "Suite seed")->capture_default_str();
   cmd->add_flag("--list", o->list, "Print the cells and exit");
   verbs.push_back(

@@ -25,6 +25,7 @@
 #include "roachlab/planning/mpc.hpp"
 #include "roachlab/planning/registry.hpp"
 #include "roachlab/planning/runner.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/sim/terrain.hpp"
 
 namespace roachlab::cli {
@@ -92,14 +93,14 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--terrain", *terrain, "carpet, styrofoam, gravel or turf")
         ->capture_default_str();
     cmd->add_option("--rollouts", o->rollouts, "Rollouts")
-        ->check(CLI::Range(1, 100000))
+        ->check(roachlab::cli_checks::Range(1, 100000))
         ->capture_default_str();
     cmd->add_option("--steps", o->steps, "Steps per rollout (0.1 s each)")
-        ->check(CLI::Range(2, 10000))
+        ->check(roachlab::cli_checks::Range(2, 10000))
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "Seed")->capture_default_str();
     cmd->add_option("--threads", o->threads, "Worker threads")
-        ->check(CLI::Range(1, 64))
+        ->check(roachlab::cli_checks::Range(1, 64))
         ->capture_default_str();
     cmd->add_option("--min-rate", o->policy.min_rev_s, "Lowest setpoint [rev/s]")
         ->capture_default_str();
@@ -154,18 +155,18 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->capture_default_str();
     cmd->add_option("--out", *out, "Model file to write")->required();
     cmd->add_option("--epochs", ts->epochs, "Epochs")
-        ->check(CLI::Range(1, 10000))
+        ->check(roachlab::cli_checks::Range(1, 10000))
         ->capture_default_str();
     cmd->add_option("--batch", ts->batch_size, "Batch size")
-        ->check(CLI::Range(1, 1000000))
+        ->check(roachlab::cli_checks::Range(1, 1000000))
         ->capture_default_str();
     cmd->add_option("--lr", ts->learning_rate, "Adam learning rate")->capture_default_str();
     cmd->add_option("--seed", ts->seed, "Seed (split, shuffling, init)")->capture_default_str();
     cmd->add_option("--threads", ts->threads, "Threads")
-        ->check(CLI::Range(1, 64))
+        ->check(roachlab::cli_checks::Range(1, 64))
         ->capture_default_str();
     cmd->add_option("--validation", ts->validation_fraction, "Fraction of rollouts held out")
-        ->check(CLI::Range(0.0, 0.9))
+        ->check(roachlab::cli_checks::Range(0.0, 0.9))
         ->capture_default_str();
     cmd->add_flag("--input-noise", *noise, "Gaussian input noise (noise-to-signal 0.01)");
     auto weights = std::make_shared<std::string>();
@@ -267,14 +268,14 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--path-scale", o->scale, "Scale the path")->capture_default_str();
     cmd->add_option("--terrain", o->terrain, "Terrain")->capture_default_str();
     cmd->add_option("--runs", o->runs, "Runs (different seeds)")
-        ->check(CLI::Range(1, 1000))
+        ->check(roachlab::cli_checks::Range(1, 1000))
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "First seed")->capture_default_str();
     cmd->add_option("--max-steps", o->max_steps, "Steps per run at most")->capture_default_str();
     cmd->add_option("--command-delay", o->command_delay,
                     "Each new action takes effect this many seconds after the decision (0 <= s "
                     "< 0.1; the live stack's, mocap frame to radio bytes, is 17-24 ms p50)")
-        ->check(CLI::Range(0.0, 0.099))
+        ->check(roachlab::cli_checks::Range(0.0, 0.099))
         ->capture_default_str();
     cmd->add_flag("--full-step-latency", o->full_step,
                   "Instead: each action takes effect one whole step (100 ms) after the decision, "

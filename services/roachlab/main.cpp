@@ -11,6 +11,7 @@
 #include "roachlab/core/time.hpp"
 #include "roachlab/dds/describe.hpp"
 #include "roachlab/dds/participant.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/runtime/service_app.hpp"
 
 namespace {
@@ -180,7 +181,7 @@ int main(int argc, char** argv) {
   auto* status_cmd = cli.add_subcommand(
       "status", "Print every service's state (exit 1 if any is degraded or in error)");
   status_cmd->add_option("--wait-ms", status_wait_ms, "Listen this long for services")
-      ->check(CLI::Range(100, 60000))
+      ->check(roachlab::cli_checks::Range(100, 60000))
       ->capture_default_str();
   status_cmd->add_flag("--counters", status_counters, "Print every counter too");
 
@@ -189,22 +190,22 @@ int main(int argc, char** argv) {
       "drive",
       "Publish a constant leg-rate command for a while, then stop (checks the radio link)");
   drive_cmd->add_option("--left", drive_opts.left_hz, "Left leg rate [rev/s]")
-      ->check(CLI::Range(-15.0, 15.0))
+      ->check(roachlab::cli_checks::Range(-15.0, 15.0))
       ->capture_default_str();
   drive_cmd->add_option("--right", drive_opts.right_hz, "Right leg rate [rev/s]")
-      ->check(CLI::Range(-15.0, 15.0))
+      ->check(roachlab::cli_checks::Range(-15.0, 15.0))
       ->capture_default_str();
   drive_cmd->add_option("--rate", drive_opts.rate_hz, "Command rate [Hz]")
-      ->check(CLI::Range(1.0, 100.0))
+      ->check(roachlab::cli_checks::Range(1.0, 100.0))
       ->capture_default_str();
   drive_cmd->add_option("--duration", drive_opts.duration_s, "How long to drive [s]")
-      ->check(CLI::Range(0.0, 3600.0))
+      ->check(roachlab::cli_checks::Range(0.0, 3600.0))
       ->capture_default_str();
   drive_cmd->add_option("--expiry-ms", drive_opts.expiry_ms, "Each command's expiry after issue")
-      ->check(CLI::Range(10, 2000))
+      ->check(roachlab::cli_checks::Range(10, 2000))
       ->capture_default_str();
   drive_cmd->add_option("--robot-id", drive_opts.robot_id, "Robot radio address")
-      ->check(CLI::Range(0, 0xFFFE))
+      ->check(roachlab::cli_checks::Range(0, 0xFFFE))
       ->capture_default_str();
   drive_cmd->add_option("--wait-ms", drive_opts.wait_ms, "Wait this long for a gateway")
       ->capture_default_str();

@@ -11,6 +11,7 @@
 #include "learning_verbs.hpp"
 #include "roachlab/core/time.hpp"
 #include "roachlab/monitor/monitor.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 namespace roachlab::cli {
 namespace {
@@ -379,7 +380,7 @@ void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<
   auto* p = cmd->add_subcommand("participants",
                                 "List the discovered participants with service, host and pid");
   p->add_option("--wait", o->wait_s, "Listen this long for discovery [s]")
-      ->check(CLI::Range(0.1, 600.0))
+      ->check(roachlab::cli_checks::Range(0.1, 600.0))
       ->capture_default_str();
   p->add_flag("--json", o->json, "Print one JSON document");
   p->fallthrough();
@@ -388,7 +389,7 @@ void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<
   auto* t = cmd->add_subcommand(
       "topics", "List topics with their types, writers and readers with QoS, incompatible pairs");
   t->add_option("--wait", o->wait_s, "Listen this long for discovery [s]")
-      ->check(CLI::Range(0.1, 600.0))
+      ->check(roachlab::cli_checks::Range(0.1, 600.0))
       ->capture_default_str();
   t->add_flag("--json", o->json, "Print one JSON document");
   t->add_flag("--all", o->all, "Also list roachlab topics nobody writes or reads");
@@ -398,7 +399,7 @@ void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<
   auto* r = cmd->add_subcommand(
       "rates", "Per-topic rate, jitter, latency, deadline misses and liveliness over a window");
   r->add_option("--window", o->window_s, "Statistics window [s]")
-      ->check(CLI::Range(0.2, 600.0))
+      ->check(roachlab::cli_checks::Range(0.2, 600.0))
       ->capture_default_str();
   r->add_option("--topic", o->topics, "Only this topic (repeatable)")->check(CLI::IsMember(names));
   r->add_flag("--live", o->live, "Print a report every window until stopped (Ctrl-C)");
@@ -411,11 +412,11 @@ void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<
       ->required()
       ->check(CLI::IsMember(names));
   e->add_option("--count", o->count, "Stop after this many samples (0: until stopped)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(roachlab::cli_checks::NonNegativeNumber)
       ->capture_default_str();
   e->add_option("--timeout", o->timeout_s,
                 "Give up after this long [s] (exit 1 if fewer than --count arrived; 0: never)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(roachlab::cli_checks::NonNegativeNumber)
       ->capture_default_str();
   e->add_flag("--full", o->full, "CameraImage: print the pixel bytes too");
   e->fallthrough();
@@ -426,7 +427,7 @@ void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<
       "One-shot health summary: exit 0 healthy, 1 a deadline is being missed, a writer is "
       "missing or a QoS pair is incompatible, 2 usage error, 3 the monitor could not start");
   h->add_option("--window", o->window_s, "Listen this long before judging [s]")
-      ->check(CLI::Range(0.2, 600.0))
+      ->check(roachlab::cli_checks::Range(0.2, 600.0))
       ->capture_default_str();
   h->add_option("--expect", o->expect, "Topic that must have a writer (repeatable)")
       ->check(CLI::IsMember(names));

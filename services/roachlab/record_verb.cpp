@@ -14,6 +14,7 @@
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/dds/participant.hpp"
 #include "roachlab/planning/closed_loop.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/topic_inputs/topic_inputs.hpp"
 
 namespace roachlab::cli {
@@ -151,10 +152,10 @@ void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Ve
   cmd->add_option("--rollouts", o->rollouts, "Rollouts to record (0: until stopped)")
       ->capture_default_str();
   cmd->add_option("--steps", o->steps, "Steps per rollout")
-      ->check(CLI::Range(2, 100000))
+      ->check(roachlab::cli_checks::Range(2, 100000))
       ->capture_default_str();
   cmd->add_option("--feature-dim", o->feature_dim, "Record TerrainFeatures of this size (0: none)")
-      ->check(CLI::Range(0, 64))
+      ->check(roachlab::cli_checks::Range(0, 64))
       ->capture_default_str();
   cmd->add_option("--body-id", o->body_id, "Mocap rigid body (-1: the first seen)")
       ->capture_default_str();

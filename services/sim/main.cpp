@@ -3,6 +3,7 @@
 // server (point mocap --server/--command-port at it), and the onboard camera is CameraImage.
 #include <sstream>
 
+#include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/sim/terrain.hpp"
 #include "sim_node.hpp"
 
@@ -19,9 +20,11 @@ roachlab::sim::ArenaConfig parse_arena(const std::string& text) {
   char x = 0, c1 = 0, c2 = 0;
   std::istringstream in(text);
   if (!(in >> nx >> x >> ny >> c1 >> cell >> c2) || x != 'x' || c1 != ':' || c2 != ':' || nx <= 0 ||
-      ny <= 0 || cell <= 0) {
-    throw std::invalid_argument("--arena must be a terrain name or NXxNY:CELL_M:t1,t2,..., got '" +
-                                text + "'");
+      ny <= 0 || nx > 64 || ny > 64 || !(cell > 0.05 && cell < 100.0)) {
+    throw std::invalid_argument(
+        "--arena must be a terrain name or NXxNY:CELL_M:t1,t2,... (NX, NY 1-64, CELL_M in "
+        "(0.05, 100) m), got '" +
+        text + "'");
   }
   std::vector<Terrain> cells;
   std::string name;
@@ -54,10 +57,17 @@ int main(int argc, char** argv) {
   cli.add_option("--arena", arena, "Terrain (carpet, styrofoam, gravel, turf) or NXxNY:CELL:t,...")
       ->capture_default_str();
   cli.add_option("--seed", tw.seed, "Seed of the run (terrain variation, noise)")
+      ->check(roachlab::cli_checks::Unsigned)
       ->capture_default_str();
-  cli.add_option("--start-x", tw.start.x, "Start x [m]")->capture_default_str();
-  cli.add_option("--start-y", tw.start.y, "Start y [m]")->capture_default_str();
-  cli.add_option("--start-yaw", tw.start.yaw, "Start heading [rad]")->capture_default_str();
+  cli.add_option("--start-x", tw.start.x, "Start x [m]")
+      ->check(roachlab::cli_checks::Range(-50.0, 50.0))
+      ->capture_default_str();
+  cli.add_option("--start-y", tw.start.y, "Start y [m]")
+      ->check(roachlab::cli_checks::Range(-50.0, 50.0))
+      ->capture_default_str();
+  cli.add_option("--start-yaw", tw.start.yaw, "Start heading [rad]")
+      ->check(roachlab::cli_checks::Range(-10.0, 10.0))
+      ->capture_default_str();
   tw.radio_link = "/tmp/roachlab/radio0";
   cli.add_option("--radio-link", tw.radio_link, "Symlink to the radio pty for radio_gateway")
       ->capture_default_str();
@@ -65,19 +75,20 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({1, 2}))
       ->capture_default_str();
   cli.add_option("--radio-latency-ms", tw.radio.latency_ms, "Mean reply latency")
-      ->check(CLI::Range(0.0, 500.0))
+      ->check(roachlab::cli_checks::Range(0.0, 500.0))
       ->capture_default_str();
   cli.add_option("--radio-jitter-ms", tw.radio.jitter_ms, "+/- uniform jitter")
-      ->check(CLI::Range(0.0, 500.0))
+      ->check(roachlab::cli_checks::Range(0.0, 500.0))
       ->capture_default_str();
   cli.add_option("--radio-loss", tw.radio.loss_rate, "Fraction of replies lost")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1.0))
       ->capture_default_str();
   cli.add_option("--radio-corrupt", tw.radio.corrupt_rate, "Fraction of replies damaged")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1.0))
       ->capture_default_str();
   cli.add_flag("--no-natnet", no_natnet, "Do not run the NatNet (OptiTrack) emulation");
   cli.add_option("--natnet-address", natnet.address, "NatNet server address (command socket)")
+      ->check(CLI::ValidIPV4)
       ->capture_default_str();
   cli.add_option("--natnet-port", natnet.command_port, "NatNet command port")
       ->capture_default_str();
@@ -86,26 +97,31 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_flag("--natnet-multicast", natnet.multicast, "Stream frames to the multicast group");
   cli.add_option("--mocap-rate", natnet.rate_hz, "Mocap frame rate [Hz]")
-      ->check(CLI::Range(1.0, 1000.0))
+      ->check(roachlab::cli_checks::Range(1.0, 1000.0))
       ->capture_default_str();
   cli.add_option("--mocap-noise-m", natnet.position_noise_m, "Position noise (sd) [m]")
+      ->check(roachlab::cli_checks::Range(0.0, 1.0))
       ->capture_default_str();
   cli.add_option("--mocap-dropout", natnet.dropout_rate, "Fraction of frames untracked")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1.0))
       ->capture_default_str();
   cli.add_option("--mocap-corrupt", natnet.corrupt_rate, "Fraction of frames cut short")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1.0))
       ->capture_default_str();
-  cli.add_option("--body-id", natnet.body_id, "Rigid-body id of the robot")->capture_default_str();
+  cli.add_option("--body-id", natnet.body_id, "Rigid-body id of the robot")
+      ->check(roachlab::cli_checks::NonNegativeNumber)
+      ->capture_default_str();
   cli.add_option("--camera-rate", cfg.camera_rate_hz, "CameraImage rate [Hz], 0 = off")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(roachlab::cli_checks::Range(0.0, 60.0))
       ->capture_default_str();
   cli.add_option("--camera-noise", cfg.camera.noise_sigma, "Camera noise (sd, grey levels)")
+      ->check(roachlab::cli_checks::Range(0.0, 255.0))
       ->capture_default_str();
   cli.add_option("--camera-blur", cfg.camera.blur_sigma, "Camera blur (sd, px)")
+      ->check(roachlab::cli_checks::Range(0.0, 50.0))
       ->capture_default_str();
   cli.add_option("--ground-truth-rate", cfg.ground_truth_rate_hz, "SimGroundTruth rate, 0 = off")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(roachlab::cli_checks::Range(0.0, 1000.0))
       ->capture_default_str();
   if (auto rc = app.parse(argc, argv))
     return *rc;

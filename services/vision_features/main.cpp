@@ -5,6 +5,7 @@
 
 #include "features_node.hpp"
 #include "roachlab/core/log.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app(
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   cli.add_option("--camera-id", cfg.camera_id, "CameraImage key to follow (= TerrainFeatures id)")
       ->capture_default_str();
   cli.add_option("--rate", cfg.rate_hz, "Capture rate for device and file sources [Hz]")
-      ->check(CLI::Range(0.1, 120.0))
+      ->check(roachlab::cli_checks::Range(0.1, 120.0))
       ->capture_default_str();
   cli.add_option("--features-config", features_config,
                  "Fitted feature pipeline file (docs/vision.md)")

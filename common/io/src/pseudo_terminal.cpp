@@ -42,8 +42,20 @@ PseudoTerminal::PseudoTerminal(const std::string& link_path) {
   if (!link_path.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(std::filesystem::path(link_path).parent_path(), ec);
-    std::filesystem::remove(link_path, ec);
-    std::filesystem::create_symlink(slave_path_, link_path, ec);
+    // Only a link (a stale one of an earlier run) is replaced; a file or directory at the path
+    // is somebody's data, never removed.
+    const auto st = std::filesystem::symlink_status(link_path, ec);
+    if (std::filesystem::exists(st) && !std::filesystem::is_symlink(st)) {
+      ::close(slave_keepalive_);
+      ::close(master_);
+      throw IoError("cannot create link " + link_path +
+                    ": the path exists and is not a symbolic link (not replacing it)");
+    }
+    ec.clear();
+    if (std::filesystem::is_symlink(st))
+      std::filesystem::remove(link_path, ec);
+    if (!ec)
+      std::filesystem::create_symlink(slave_path_, link_path, ec);
     if (ec) {
       ::close(slave_keepalive_);
       ::close(master_);
@@ -55,8 +67,11 @@ PseudoTerminal::PseudoTerminal(const std::string& link_path) {
 
 PseudoTerminal::~PseudoTerminal() {
   if (!link_path_.empty()) {
+    // Remove our link only: not whatever another process has put there since.
     std::error_code ec;
-    std::filesystem::remove(link_path_, ec);
+    if (std::filesystem::is_symlink(std::filesystem::symlink_status(link_path_, ec)) &&
+        std::filesystem::read_symlink(link_path_, ec) == slave_path_)
+      std::filesystem::remove(link_path_, ec);
   }
   if (slave_keepalive_ >= 0)
     ::close(slave_keepalive_);

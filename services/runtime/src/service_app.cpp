@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "roachlab/core/log.hpp"
+#include "roachlab/runtime/cli_checks.hpp"
 
 namespace roachlab::runtime {
 
@@ -79,7 +80,7 @@ ServiceApp::ServiceApp(std::string service, std::string description)
   cli_.fallthrough();  // `roachlab drive --domain 3` as well as `roachlab --domain 3 drive`
   cli_.add_option("--domain", domain_id_, "DDS domain id (env ROACHLAB_DOMAIN)")
       ->envname("ROACHLAB_DOMAIN")
-      ->check(CLI::Range(0, 232))
+      ->check(roachlab::cli_checks::Range(0, 232))
       ->capture_default_str();
   cli_.add_option("--qos-file", qos_file_, "Fast DDS QoS XML file (env ROACHLAB_QOS_FILE)")
       ->check(CLI::ExistingFile)
@@ -137,6 +138,11 @@ std::optional<int> ServiceApp::parse(int argc, char** argv) {
 int ServiceApp::run(const std::function<int()>& body) {
   try {
     return body();
+  } catch (const std::invalid_argument& e) {
+    // A value given on the command line, in the config file or in a file it names that cannot
+    // work: a usage error, as a bad flag is in parse().
+    std::cerr << service_ << ": error: " << e.what() << std::endl;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << service_ << ": error: " << e.what() << std::endl;
     return 1;

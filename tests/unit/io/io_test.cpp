@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "roachlab/io/pseudo_terminal.hpp"
@@ -59,6 +61,43 @@ TEST(PseudoTerminal, SymlinkPointsAtTheSlaveAndIsRemoved) {
     EXPECT_EQ(read_n_from(port, sizeof(hello)), std::vector<std::uint8_t>(hello, hello + 5));
   }
   EXPECT_FALSE(std::filesystem::exists(link));
+}
+
+// A file at the link path is somebody's data: the terminal refuses it and leaves it alone; a
+// stale link of an earlier run is replaced; a link replaced by someone else is not removed.
+TEST(PseudoTerminal, NeverRemovesAFileThatIsNotItsLink) {
+  const std::filesystem::path dir = "/tmp/roachlab_io_test_keep_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "radio0";
+  {
+    std::ofstream out(file);
+    out << "precious";
+  }
+  EXPECT_THROW(roachlab::io::PseudoTerminal{file.string()}, IoError);
+  ASSERT_TRUE(std::filesystem::is_regular_file(file));
+  {
+    std::ifstream in(file);
+    std::string text;
+    in >> text;
+    EXPECT_EQ(text, "precious");
+  }
+  std::filesystem::remove(file);
+  std::filesystem::create_directory(file);
+  EXPECT_THROW(roachlab::io::PseudoTerminal{file.string()}, IoError);
+  EXPECT_TRUE(std::filesystem::is_directory(file));
+  std::filesystem::remove(file);
+
+  std::filesystem::create_symlink("/nonexistent/stale", file);
+  {
+    roachlab::io::PseudoTerminal pty(file.string());
+    EXPECT_EQ(std::filesystem::read_symlink(file), pty.slave_path());
+    // Somebody else takes the path over while the terminal runs.
+    std::filesystem::remove(file);
+    std::filesystem::create_symlink("/nonexistent/theirs", file);
+  }
+  ASSERT_TRUE(std::filesystem::is_symlink(std::filesystem::symlink_status(file)));
+  EXPECT_EQ(std::filesystem::read_symlink(file), "/nonexistent/theirs");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PseudoTerminal, ReadTimesOutWithNothingToRead) {

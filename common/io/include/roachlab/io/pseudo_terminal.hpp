@@ -14,7 +14,9 @@ namespace roachlab::io {
 
 class PseudoTerminal : public ByteStream {
  public:
-  // Creates the pair (raw mode) and, if link_path is not empty, a symlink to the slave.
+  // Creates the pair (raw mode) and, if link_path is not empty, a symlink to the slave. An
+  // existing symlink at link_path is replaced; any other file there is left alone and IoError
+  // thrown. The destructor removes the link only if it still points at this terminal.
   explicit PseudoTerminal(const std::string& link_path = "");
   ~PseudoTerminal() override;
   PseudoTerminal(const PseudoTerminal&) = delete;

@@ -46,7 +46,9 @@ class ServiceApp {
   // on. Sets up logging.
   std::optional<int> parse(int argc, char** argv);
 
-  // Runs body(); an exception escaping it is printed as "<service>: error: ..." and gives exit 1.
+  // Runs body(); an exception escaping it is printed as "<service>: error: ..." and gives exit 2
+  // for std::invalid_argument (a value given that cannot work: a usage error, like a bad flag)
+  // and exit 1 for anything else (a device, the network, a disk).
   int run(const std::function<int()>& body);
 
   const std::string& service() const { return service_; }
