@@ -83,6 +83,29 @@ sim::Terrain terrain_or_throw(const std::string& name) {
 }  // namespace
 
 void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
+  // ---------------------------------------------------------------------------- dataset
+  {
+    auto* group = app.add_subcommand("dataset", "Inspect or repair a dataset folder");
+    group->require_subcommand(1);
+    auto dir = std::make_shared<std::string>();
+    auto* cmd = group->add_subcommand(
+        "recover",
+        "Repair a dataset folder left by a recorder that crashed or was killed: cut steps.npy "
+        "back to its last committed rollout and bring meta.json in line (docs/learning.md)");
+    cmd->add_option("dir", *dir, "Dataset folder")->required()->check(CLI::ExistingDirectory);
+    verbs.push_back({cmd, [dir] {
+                       const data::RecoveryReport r = data::recover_dataset(*dir);
+                       const data::Dataset ds = data::load_dataset(*dir);
+                       std::printf(
+                           "%s: %llu rows in %zu rollouts kept, %llu trailing bytes "
+                           "removed, meta.json %s\n",
+                           dir->c_str(), static_cast<unsigned long long>(r.rows),
+                           data::rollout_ranges(ds).size(),
+                           static_cast<unsigned long long>(r.dropped_bytes),
+                           r.meta_rewritten ? "rewritten" : "already consistent");
+                       return 0;
+                     }});
+  }
   // ---------------------------------------------------------------------------- collect
   {
     auto o = std::make_shared<data::CollectionSettings>();

@@ -29,7 +29,28 @@ struct RecordOptions {
   int body_id = -1;
   int robot_id = 1;
   double rate_hz = 10.0;
+  bool append = false;
 };
+
+// The data set to record into: a new folder, or with --append an existing one (repaired first if
+// a recorder left it mid-rollout) whose feature size and period match. Returns the first free
+// rollout id.
+data::DatasetWriter open_writer(const RecordOptions& o, const data::DatasetInfo& info,
+                                std::int32_t* first_id) {
+  *first_id = 0;
+  if (!o.append)
+    return data::DatasetWriter::create(o.out, info);
+  auto writer = data::DatasetWriter::append(o.out);
+  if (writer.info().feature_dim != info.feature_dim)
+    throw std::invalid_argument("--append: " + o.out + " holds features of size " +
+                                std::to_string(writer.info().feature_dim) + ", not " +
+                                std::to_string(info.feature_dim) + " (--feature-dim)");
+  if (std::abs(writer.info().control_period - info.control_period) > 1e-9)
+    throw std::invalid_argument("--append: " + o.out + " was recorded at another --rate");
+  for (const auto& r : data::rollout_ranges(data::load_dataset(o.out)))
+    *first_id = std::max(*first_id, r.id + 1);
+  return writer;
+}
 
 int record(runtime::ServiceApp& app, const RecordOptions& o) {
   data::DatasetInfo info;
@@ -43,7 +64,8 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
   if (terrain < 0 && o.terrain != "unknown") {
     throw std::invalid_argument("--terrain '" + o.terrain + "' is not one of the data set's names");
   }
-  auto writer = data::DatasetWriter::create(o.out, info);
+  std::int32_t first_id = 0;
+  auto writer = open_writer(o, info, &first_id);
 
   std::mutex m;
   std::optional<roach::RigidBodyPose> pose;
@@ -91,7 +113,7 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
       return;
     if (step >= 2) {
       writer.end_rollout();
-      std::printf("rollout %d: %d steps (%s)\n", rollout, step, why);
+      std::printf("rollout %d: %d steps (%s)\n", first_id + rollout, step, why);
       std::fflush(stdout);
       ++rollout;
     } else {
@@ -126,7 +148,7 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
       continue;  // the first sample after a gap only seeds the finite differences
     // The command being executed now acts during (t, t + 1]; a stale or stopping one is zero.
     if (!open) {
-      writer.begin_rollout(rollout);
+      writer.begin_rollout(first_id + rollout);
       open = true;
     }
     writer.add_step(ns_to_s(now), step, terrain, tick.state, tick.command,
@@ -146,7 +168,11 @@ void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Ve
   auto o = std::make_shared<RecordOptions>();
   auto* cmd = app.add_subcommand(
       "record", "Record live topics (pose, telemetry, features, commands) into a dataset");
-  cmd->add_option("--out", o->out, "Dataset folder to create")->required();
+  cmd->add_option("--out", o->out, "Dataset folder to create (or continue, with --append)")
+      ->required();
+  cmd->add_flag("--append", o->append,
+                "Continue an existing dataset folder (one a crash or a full disk left is repaired "
+                "first: `roachlab dataset recover`)");
   cmd->add_option("--terrain", o->terrain, "Terrain label of the rows (or unknown)")
       ->capture_default_str();
   cmd->add_option("--rollouts", o->rollouts, "Rollouts to record (0: until stopped)")

@@ -38,14 +38,30 @@ TEST(Recorder, ExploreModeDataFromLiveTopics) {
   ChildProcess recorder(with({ROACHLAB_PATH, "record", "--out", dir + "/data", "--rollouts", "2",
                               "--steps", "20", "--terrain", "carpet"}));
   EXPECT_EQ(recorder.wait(30s), 0);
+  // A recorder killed mid-rollout leaves trailing rows; `record --append` repairs the folder and
+  // continues it with new rollout ids (issue 18: the folder was refused).
+  {
+    ChildProcess killed(with({ROACHLAB_PATH, "record", "--out", dir + "/data", "--append",
+                              "--rollouts", "1", "--steps", "200", "--terrain", "carpet"}));
+    std::this_thread::sleep_for(2500ms);
+    killed.kill(SIGKILL);
+    killed.wait(5s);
+    ChildProcess again(with({ROACHLAB_PATH, "record", "--out", dir + "/data", "--append",
+                             "--rollouts", "1", "--steps", "10", "--terrain", "carpet"}));
+    EXPECT_EQ(again.wait(30s), 0);
+    const auto more = roachlab::data::load_dataset(dir + "/data");
+    EXPECT_EQ(more.size(), 50u);
+    EXPECT_EQ(roachlab::data::rollout_ids(more).size(), 3u);
+    EXPECT_EQ(more.rollout.back(), 2);
+  }
   for (ChildProcess* p : {&planner, &mocap, &gateway, &sim}) {
     p->kill(SIGTERM);
     EXPECT_EQ(p->wait(5s), 0);
   }
 
   const auto ds = roachlab::data::load_dataset(dir + "/data");
-  ASSERT_EQ(ds.size(), 40u);
-  EXPECT_EQ(roachlab::data::rollout_ids(ds).size(), 2u);
+  ASSERT_EQ(ds.size(), 50u);  // 2 x 20 steps, then 10 appended after the repair
+  EXPECT_EQ(roachlab::data::rollout_ids(ds).size(), 3u);
   int driving = 0;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     EXPECT_EQ(ds.terrain[i], 0);

@@ -367,6 +367,7 @@ void write_atomic(const fs::path& dir, const std::string& name, const std::strin
       sync_fd(fd, tmp);
   } catch (...) {
     ::close(fd);
+    ::unlink(tmp.c_str());  // a partial file would only hold on to the space that ran out
     throw;
   }
   ::close(fd);
@@ -948,23 +949,51 @@ void DatasetWriter::end_rollout() {
   if (w.pending.empty())
     return;
   const std::uint64_t n = w.pending.size() / w.row_bytes;
-  // 1. rows after the committed ones
-  write_all(w.fd, w.pending.data(), w.pending.size(), w.header_bytes() + w.rows * w.row_bytes,
-            w.file);
-  if (w.options.sync)
-    sync_fd(w.fd, w.file);
-  // 2. the commit point: the header's row count
-  const std::vector<std::uint8_t> header = make_header(w.fields, w.rows + n);
-  write_all(w.fd, header.data(), header.size(), 0, w.file);
-  if (w.options.sync)
-    sync_fd(w.fd, w.file);
+  const bool named = !w.name.empty() && w.info.rollout_names.count(w.id) == 0;
+  try {
+    // 1. rows after the committed ones
+    write_all(w.fd, w.pending.data(), w.pending.size(), w.header_bytes() + w.rows * w.row_bytes,
+              w.file);
+    if (w.options.sync)
+      sync_fd(w.fd, w.file);
+    // 2. the commit point: the header's row count
+    const std::vector<std::uint8_t> header = make_header(w.fields, w.rows + n);
+    write_all(w.fd, header.data(), header.size(), 0, w.file);
+    if (w.options.sync)
+      sync_fd(w.fd, w.file);
+    // 3. meta.json (atomic replacement)
+    if (named)
+      w.info.rollout_names[w.id] = w.name;
+    write_atomic(w.dir, kMetaFileName, meta_text(w.info, w.rows + n, w.rollouts + 1),
+                 w.options.sync);
+  } catch (const std::exception& e) {
+    // Back to the last committed rollout (a full disk, an I/O error): the old header (same size,
+    // needs no new space), the file cut to the committed rows, meta.json as it was; the files
+    // load as before this rollout.
+    if (named)
+      w.info.rollout_names.erase(w.id);
+    w.pending.clear();
+    bool restored = true;
+    try {
+      const std::vector<std::uint8_t> header = make_header(w.fields, w.rows);
+      write_all(w.fd, header.data(), header.size(), 0, w.file);
+      restored =
+          ::ftruncate(w.fd, static_cast<off_t>(w.header_bytes() + w.rows * w.row_bytes)) == 0;
+      sync_fd(w.fd, w.file);
+    } catch (const std::exception&) {
+      restored = false;
+    }
+    throw DatasetError(
+        Reason::kIo, w.dir,
+        std::string(e.what()) + "; rollout " + std::to_string(w.id) + " was not recorded, " +
+            (restored ? "the data set keeps its " + std::to_string(w.rollouts) +
+                            " committed rollouts (" + std::to_string(w.rows) + " rows)"
+                      : "and the files could not be restored: run `roachlab "
+                        "dataset recover` on the folder"));
+  }
   w.rows += n;
   ++w.rollouts;
   w.ids.insert(w.id);
-  if (!w.name.empty())
-    w.info.rollout_names[w.id] = w.name;
-  // 3. meta.json (atomic replacement)
-  write_atomic(w.dir, kMetaFileName, meta_text(w.info, w.rows, w.rollouts), w.options.sync);
   w.pending.clear();
 }
 

@@ -1,6 +1,8 @@
 // The on-disk data set: round trips, external readability with numpy, crash safety of the live
 // writer, and a clear error for each kind of damaged file.
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -194,6 +196,54 @@ TEST(DataDataset, WriteRejectsUngroupedRows) {
   Dataset ds2 = make_dataset(1, 3, 0);
   ds2.step[2] = 0;  // steps go backwards
   EXPECT_THROW(data::write_dataset(dir.path(), ds2), DatasetError);
+}
+
+// A recorder on a full disk (a 64 KiB tmpfs in a private mount namespace, root only): the
+// rollout that does not fit fails with a clear error, and the folder still loads with every
+// rollout committed before it, meta.json and steps.npy agreeing (issue 18: meta said 50 rows,
+// steps.npy held 100, and the data set did not load).
+TEST(DataDataset, FullDiskKeepsEveryCommittedRolloutLoadable) {
+  if (::geteuid() != 0)
+    GTEST_SKIP() << "needs root for a tmpfs in a private mount namespace";
+  ASSERT_EQ(::unshare(CLONE_NEWNS), 0) << std::strerror(errno);
+  ASSERT_EQ(::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr), 0);
+  TempDir dir;
+  ASSERT_EQ(::mount("tmpfs", dir.path().c_str(), "tmpfs", 0, "size=64k"), 0)
+      << std::strerror(errno);
+  const Dataset ds = make_dataset(200, 20, 1);  // 4000 rows of ~230 bytes: far beyond 64 KiB
+  std::uint64_t committed = 0, rows = 0;
+  std::string error;
+  {
+    auto w = data::DatasetWriter::create(dir.path(), ds.info);
+    for (const auto& r : data::rollout_ranges(ds)) {
+      try {
+        w.write_rollout(ds, r.begin, r.end);
+      } catch (const DatasetError& e) {
+        error = e.what();
+        break;
+      }
+      committed = w.committed_rollouts();
+      rows = w.committed_rows();
+    }
+    EXPECT_EQ(w.committed_rollouts(), committed);
+  }
+  ASSERT_FALSE(error.empty()) << "the disk never filled";
+  EXPECT_GT(committed, 3u);
+  EXPECT_NE(error.find("was not recorded"), std::string::npos) << error;
+  EXPECT_NE(error.find("keeps its " + std::to_string(committed) + " committed rollouts"),
+            std::string::npos)
+      << error;
+  const Dataset back = data::load_dataset(dir.path());
+  EXPECT_EQ(back.size(), rows);
+  EXPECT_EQ(data::rollout_ranges(back).size(), committed);
+  for (std::size_t i = 0; i < back.size(); ++i)
+    ASSERT_EQ(back.states[i], ds.states[i]) << "row " << i;
+  EXPECT_FALSE(fs::exists(dir.path() / "meta.json.tmp"));
+  // Nothing to repair.
+  const auto rep = data::recover_dataset(dir.path());
+  EXPECT_EQ(rep.dropped_bytes, 0u);
+  EXPECT_FALSE(rep.meta_rewritten);
+  ::umount(dir.path().c_str());
 }
 
 TEST(DataDataset, LiveWriterCommitsEachRolloutAndAppends) {
