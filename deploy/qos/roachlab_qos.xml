@@ -111,7 +111,10 @@
     <!-- ============================================================ control_command -->
     <!-- MotorCommand, planner -> radio_gateway, 10 Hz. Reliable, newest only; a sample older
          than 200 ms is dropped (lifespan); 120 ms deadline = 100 ms period + 20 ms jitter;
-         liveliness is asserted by every write, lost after 300 ms of silence. -->
+         liveliness is asserted by every write, lost after 300 ms of silence. One owner:
+         EXCLUSIVE ownership, so the gateway gets the commands of the strongest live writer only
+         (the planner's 100 by default; a hot standby runs with a lower strength and takes over
+         when the primary's liveliness is lost). -->
     <data_writer profile_name="control_command.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -128,6 +131,8 @@
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
         </liveliness>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>100</value></ownershipStrength>
       </qos>
     </data_writer>
     <data_reader profile_name="control_command.reader">
@@ -143,6 +148,7 @@
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
         </liveliness>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
       </qos>
     </data_reader>
 

@@ -66,6 +66,11 @@ int main(int argc, char** argv) {
   cli.add_option("--plot", cfg.plot_file,
                  "Write desired vs executed path as a PNG when the path ends (finish or "
                  "--max-steps)");
+  cli.add_option("--ownership-strength", cfg.ownership_strength,
+                 "MotorCommand ownership strength: the gateway follows the strongest live planner; "
+                 "run a hot standby with a lower value (e.g. 50; docs/services.md)")
+      ->check(roachlab::cli_checks::Unsigned)
+      ->capture_default_str();
   cli.add_option("--max-steps", cfg.max_steps, "Stop after this many steps (0: no limit)")
       ->capture_default_str();
   if (auto rc = app.parse(argc, argv))

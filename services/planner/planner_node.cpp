@@ -95,7 +95,8 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     cc.explore = config_.explore;
     controller_ = planning::make_controller(config_.planner, cc);
   }
-  command_writer_ = participant.create_writer(dds::topics::kMotorCommand);
+  command_writer_ =
+      participant.create_writer(dds::topics::kMotorCommand, {}, config_.ownership_strength);
   status_writer_ = participant.create_writer(dds::topics::kPlannerStatus);
   pose_reader_ = participant.create_reader(
       dds::topics::kRigidBodyPose, [this](const roach::RigidBodyPose& p, const dds::SampleMeta&) {

@@ -53,6 +53,9 @@ struct PlannerConfig {
   planning::MpcSettings mpc{};
   planning::DifferentialDriveSettings diff{};
   planning::ExploreSettings explore{};
+  // MotorCommand's EXCLUSIVE ownership strength: the gateway takes the strongest live writer's
+  // commands only (a hot standby runs lower and takes over within the 300 ms liveliness lease).
+  std::uint32_t ownership_strength = 100;
   int max_steps = 0;      // stop after this many steps (0: until the path is finished)
   std::string plot_file;  // PNG of desired vs executed path, written when the path ends
 };

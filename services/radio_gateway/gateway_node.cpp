@@ -31,16 +31,20 @@ GatewayNode::GatewayNode(runtime::ServiceApp& app, dds::Participant& participant
   participant.set_event_callback([this](const dds::Event& e) { on_event(e); });
   telemetry_writer_ = participant.create_writer(dds::topics::kRobotTelemetry);
   command_reader_ = participant.create_reader(
-      dds::topics::kMotorCommand,
-      [this](const roach::MotorCommand& c, const dds::SampleMeta&) { on_command(c); });
+      dds::topics::kMotorCommand, [this](const roach::MotorCommand& c, const dds::SampleMeta& m) {
+        on_command(c, m.writer_guid);
+      });
 }
 
-void GatewayNode::on_command(const roach::MotorCommand& command) {
+void GatewayNode::on_command(const roach::MotorCommand& command, const std::string& writer) {
   ++commands_received_;
   radio::Rejection why;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    why = gate_.offer(command, wall_now_ns(), mono_now_ns());
+    const std::int64_t mono = mono_now_ns();
+    if (command.robot_id() == config_.gate.robot_id)
+      writers_.saw(writer, mono);
+    why = gate_.offer(command, wall_now_ns(), mono, writer);
     if (why == radio::Rejection::kNone)
       new_command_ = true;
   }
@@ -53,6 +57,22 @@ void GatewayNode::on_command(const roach::MotorCommand& command) {
     return;
   }
   wake_.notify_one();
+}
+
+void GatewayNode::set_running(const std::string& detail) {
+  int active = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    active = writers_.active(mono_now_ns());
+  }
+  if (active > 1) {
+    status_.set_state(roach::SERVICE_DEGRADED,
+                      std::to_string(active) +
+                          " writers deliver roach/motor_command (one owner expected: check "
+                          "--ownership-strength and who else writes)");
+    return;
+  }
+  status_.set_state(roach::SERVICE_RUNNING, detail);
 }
 
 void GatewayNode::on_event(const dds::Event& e) {
@@ -149,6 +169,12 @@ void GatewayNode::update_link_counters(const radio::RobotLink& link) {
   }
   if (command_reader_) {
     status_.set("command_deadline_misses", command_reader_->counters().deadline_missed.load());
+    status_.set("command_writers_matched",
+                static_cast<std::uint64_t>(
+                    std::max(0, command_reader_->counters().current_matches.load())));
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.set("command_writers_active",
+                static_cast<std::uint64_t>(writers_.active(mono_now_ns())));
   }
   const auto s = link.stats();
   status_.set("frames_ok", s.frames_ok);
@@ -216,7 +242,7 @@ void GatewayNode::control(radio::RobotLink& link) {
         }
         last_exchange = link.last_write();
         record_loop_latency(d, link);
-        status_.set_state(roach::SERVICE_RUNNING);
+        set_running();
         break;
       }
       case radio::Action::kFailsafe: {
@@ -251,7 +277,7 @@ void GatewayNode::control(radio::RobotLink& link) {
           link.stop_motors();
           motors_on = false;
           log::info("motors stopped by the planner");
-          status_.set_state(roach::SERVICE_RUNNING, "motors stopped by the planner");
+          set_running("motors stopped by the planner");
           last_exchange = link.last_write();
         } else if (now - last_exchange >= config_.period) {
           // Keep polling while stopped (motors stay off): a planner needs telemetry before it

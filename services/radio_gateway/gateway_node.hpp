@@ -42,7 +42,9 @@ class GatewayNode {
   void run();
 
  private:
-  void on_command(const roach::MotorCommand& command);
+  void on_command(const roach::MotorCommand& command, const std::string& writer);
+  // RUNNING with `detail`, or DEGRADED while more than one command writer delivers.
+  void set_running(const std::string& detail = {});
   void on_event(const dds::Event& event);
   bool connect_and_start(radio::RobotLink& link);
   void control(radio::RobotLink& link);
@@ -62,8 +64,9 @@ class GatewayNode {
 
   std::mutex mutex_;
   std::condition_variable wake_;
-  radio::CommandGate gate_;   // guarded by mutex_
-  bool new_command_ = false;  // guarded by mutex_
+  radio::CommandGate gate_;       // guarded by mutex_
+  radio::WriterTracker writers_;  // guarded by mutex_
+  bool new_command_ = false;      // guarded by mutex_
 
   std::atomic<std::uint64_t>& commands_received_;
   std::atomic<std::uint64_t>& commands_rejected_;

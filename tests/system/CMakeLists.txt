@@ -28,6 +28,8 @@ endfunction()
 
 roachlab_system_test(gateway_failsafe_test SOURCE gateway_failsafe_test.cpp LIBS roachlab_twin
   BINARIES radio_gateway=RADIO_GATEWAY_PATH roachlab=ROACHLAB_PATH)
+roachlab_system_test(planner_standby_test SOURCE planner_standby_test.cpp LIBS roachlab_twin
+  BINARIES radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH)
 roachlab_system_test(mocap_test SOURCE mocap_test.cpp LIBS roachlab_twin
   BINARIES mocap=MOCAP_PATH)
 roachlab_system_test(sim_stack_test SOURCE sim_stack_test.cpp

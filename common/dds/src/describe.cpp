@@ -58,13 +58,18 @@ std::string describe_common(const Qos& qos, const eprosima::fastrtps::Duration_t
       out << " " << duration(live.lease_duration);
     }
   }
+  if (qos.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS)
+    out << ", ownership EXCLUSIVE";
   return out.str();
 }
 
 }  // namespace
 
 std::string describe(const fdds::DataWriterQos& qos) {
-  return describe_common(qos, &qos.lifespan().duration);
+  std::string s = describe_common(qos, &qos.lifespan().duration);
+  if (qos.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS)
+    s += " (strength " + std::to_string(qos.ownership_strength().value) + ")";
+  return s;
 }
 std::string describe(const fdds::DataReaderQos& qos) {
   return describe_common(qos, &qos.lifespan().duration);

@@ -344,9 +344,12 @@ class ReaderListener : public fdds::DataReaderListener {
 // ------------------------------------------------------------------------------ endpoints
 
 WriterBase::WriterBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport type,
-                       std::string_view topic, std::string_view role)
+                       std::string_view topic, std::string_view role,
+                       std::optional<std::uint32_t> ownership_strength)
     : core_(std::move(core)), topic_(topic) {
-  const fdds::DataWriterQos qos = core_->writer_qos(role);
+  fdds::DataWriterQos qos = core_->writer_qos(role);
+  if (ownership_strength)
+    qos.ownership_strength().value = *ownership_strength;
   fdds::Topic* t = core_->topic(type, topic_);
   listener_ = std::make_unique<WriterListener>(*core_, topic_);
   writer_ = core_->publisher()->create_datawriter(t, qos, listener_.get(), fdds::StatusMask::all());

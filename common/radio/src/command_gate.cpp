@@ -26,7 +26,8 @@ const char* rejection_name(Rejection r) {
 }
 
 Rejection CommandGate::offer(const roach::MotorCommand& c, std::int64_t wall_ns,
-                             std::int64_t mono_ns) {
+                             std::int64_t mono_ns, const std::string& writer_guid) {
+  const std::string writer = writer_guid.empty() ? std::string(c.source()) : writer_guid;
   if (c.robot_id() != config_.robot_id)
     return Rejection::kOtherRobot;
   if (c.mode() != roach::DRIVE_STOP && c.mode() != roach::DRIVE_VELOCITY &&
@@ -41,18 +42,38 @@ Rejection CommandGate::offer(const roach::MotorCommand& c, std::int64_t wall_ns,
     return Rejection::kExpired;
   if (c.issue_time_ns() > wall_ns + config_.max_future_ns)
     return Rejection::kFromTheFuture;
-  if (latest_ && latest_->command.source() == c.source()) {
+  if (latest_ && latest_->writer == writer) {
     // Same writer: sequence numbers must increase (a restarted planner starts again from a
     // lower number but also a later issue time, which is accepted).
     const bool older_seq = c.sequence_number() <= latest_->command.sequence_number();
     const bool not_newer = c.issue_time_ns() <= latest_->command.issue_time_ns();
     if (older_seq && not_newer)
       return Rejection::kOutOfOrder;
-  } else if (latest_ && c.issue_time_ns() < latest_->command.issue_time_ns()) {
-    return Rejection::kOutOfOrder;
   }
-  latest_ = Accepted{c, mono_ns};
+  latest_ = Accepted{c, mono_ns, writer};
   return Rejection::kNone;
+}
+
+void WriterTracker::saw(const std::string& writer, std::int64_t mono_ns) {
+  // Writers silent for a minute are forgotten (every planner restart is a new writer).
+  const std::int64_t forget = 60 * window_ns_;
+  last_.erase(std::remove_if(last_.begin(), last_.end(),
+                             [&](const auto& e) { return mono_ns - e.second > forget; }),
+              last_.end());
+  for (auto& [w, t] : last_)
+    if (w == writer) {
+      t = mono_ns;
+      return;
+    }
+  last_.emplace_back(writer, mono_ns);
+}
+
+int WriterTracker::active(std::int64_t mono_ns) const {
+  int n = 0;
+  for (const auto& [w, t] : last_)
+    if (mono_ns - t < window_ns_)
+      ++n;
+  return n;
 }
 
 Decision CommandGate::decide(std::int64_t wall_ns, std::int64_t mono_ns) const {

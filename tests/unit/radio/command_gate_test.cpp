@@ -153,3 +153,39 @@ TEST(CommandGate, StopModeStopsTheMotorsAndStaysStopped) {
 }
 
 }  // namespace
+
+namespace {
+using roachlab::radio::WriterTracker;
+}  // namespace
+
+// Commands are ordered per writer (its GUID), never across writers by their self-declared issue
+// time: a writer whose clock runs 0.9 s ahead does not lock the planner out (issue 18), and a
+// hot standby that takes over is accepted at once. Which writer delivers is DDS's ownership.
+TEST(CommandGate, OrdersCommandsPerWriterOnly) {
+  CommandGate gate;
+  ASSERT_EQ(gate.offer(command(10, kWall0 + 900 * kMs), kWall0, kMono0, "rogue"), Rejection::kNone);
+  EXPECT_EQ(gate.offer(command(11, kWall0), kWall0, kMono0 + kMs, "planner"), Rejection::kNone);
+  EXPECT_EQ(gate.decide(kWall0 + kMs, kMono0 + kMs).sequence, 11u);
+  // The same writer still may not go back.
+  EXPECT_EQ(gate.offer(command(10, kWall0 - kMs), kWall0, kMono0 + 2 * kMs, "planner"),
+            Rejection::kOutOfOrder);
+  // Without a writer id the self-declared source is the identity (both "planner@c" here).
+  CommandGate legacy;
+  ASSERT_EQ(legacy.offer(command(5, kWall0), kWall0, kMono0), Rejection::kNone);
+  EXPECT_EQ(legacy.offer(command(4, kWall0 - kMs), kWall0, kMono0), Rejection::kOutOfOrder);
+}
+
+TEST(CommandGate, WriterTrackerCountsWritersHeardWithinItsWindow) {
+  WriterTracker t(1000 * kMs);
+  t.saw("a", kMono0);
+  EXPECT_EQ(t.active(kMono0), 1);
+  t.saw("b", kMono0 + 500 * kMs);
+  t.saw("a", kMono0 + 600 * kMs);
+  EXPECT_EQ(t.active(kMono0 + 700 * kMs), 2);
+  EXPECT_EQ(t.active(kMono0 + 1550 * kMs), 1);  // b last heard 1.05 s ago
+  EXPECT_EQ(t.active(kMono0 + 1700 * kMs), 0);
+  EXPECT_EQ(t.total(), 2u);
+  // Writers silent for a minute are forgotten.
+  t.saw("c", kMono0 + 70'000 * kMs);
+  EXPECT_EQ(t.total(), 1u);
+}

@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -82,7 +83,7 @@ class ReaderListener;
 class WriterBase {
  public:
   WriterBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport type, std::string_view topic,
-             std::string_view role);
+             std::string_view role, std::optional<std::uint32_t> ownership_strength = {});
   ~WriterBase();
   WriterBase(const WriterBase&) = delete;
   WriterBase& operator=(const WriterBase&) = delete;
@@ -131,9 +132,9 @@ template <class T>
 class Writer {
  public:
   Writer(std::shared_ptr<detail::ParticipantCore> core, const Topic<T>& topic,
-         std::string_view role)
+         std::string_view role, std::optional<std::uint32_t> ownership_strength = {})
       : base_(std::move(core), fdds::TypeSupport(new typename PubSubTypeOf<T>::type()), topic.name,
-              role) {}
+              role, ownership_strength) {}
 
   // Publishes one sample; false (and counted in write_failures) if DDS refused it.
   bool write(const T& sample) { return base_.write_raw(const_cast<T*>(&sample)); }
@@ -198,9 +199,14 @@ class Participant {
   int domain_id() const;
 
   // Endpoints use the topic's QoS role unless another role is given. Unknown role: DdsError.
+  // `ownership_strength` (EXCLUSIVE-ownership topics such as MotorCommand): this writer's
+  // strength instead of the profile's, set before the writer is created so that readers never see
+  // it with another (Fast DDS 2.9 does not re-arbitrate ownership when the strength changes).
   template <class T>
-  std::unique_ptr<Writer<T>> create_writer(const Topic<T>& topic, std::string_view role = {}) {
-    return std::make_unique<Writer<T>>(core_, topic, role.empty() ? topic.role : role);
+  std::unique_ptr<Writer<T>> create_writer(const Topic<T>& topic, std::string_view role = {},
+                                           std::optional<std::uint32_t> ownership_strength = {}) {
+    return std::make_unique<Writer<T>>(core_, topic, role.empty() ? topic.role : role,
+                                       ownership_strength);
   }
   template <class T>
   std::unique_ptr<Reader<T>> create_reader(const Topic<T>& topic,

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "roach.h"
 
@@ -52,13 +54,36 @@ enum class Rejection {
 };
 const char* rejection_name(Rejection r);
 
+// Which command writers are delivering: the gateway's view of "one owner of the command topic".
+// More than one writer within the window means ownership is not holding (a writer of equal
+// strength, a reader without EXCLUSIVE ownership): the gateway raises a health alarm.
+class WriterTracker {
+ public:
+  explicit WriterTracker(std::int64_t window_ns = 1'000'000'000) : window_ns_(window_ns) {}
+  void saw(const std::string& writer, std::int64_t mono_ns);
+  // Writers heard from in (mono_ns - window, mono_ns].
+  int active(std::int64_t mono_ns) const;
+  // Writers ever heard from.
+  std::size_t total() const { return last_.size(); }
+
+ private:
+  std::int64_t window_ns_;
+  std::vector<std::pair<std::string, std::int64_t>> last_;  // few writers: a flat list
+};
+
 class CommandGate {
  public:
   explicit CommandGate(GateConfig config = {}) : config_(config) {}
 
   // A command arrived. `wall_ns`: host wall clock (for the command's issue/expiry times);
-  // `mono_ns`: monotonic receive time (for the timeout). Returns why it was refused, if it was.
-  Rejection offer(const roach::MotorCommand& command, std::int64_t wall_ns, std::int64_t mono_ns);
+  // `mono_ns`: monotonic receive time (for the timeout); `writer`: the DDS writer it came from
+  // (its GUID; empty: the command's self-declared `source`). Returns why it was refused, if it
+  // was. Commands of one writer must be newer than its last (sequence or issue time); a command of
+  // another writer is not ordered against them: which writer's commands arrive is DDS's
+  // EXCLUSIVE ownership (the strongest live planner), and ordering by a self-declared issue time
+  // let a writer with a clock 0.9 s ahead lock the planner out (issue 18).
+  Rejection offer(const roach::MotorCommand& command, std::int64_t wall_ns, std::int64_t mono_ns,
+                  const std::string& writer = {});
 
   // The planner's writer liveliness (from the DDS reader's liveliness events).
   void set_writer_alive(bool alive) { writer_alive_ = alive; }
@@ -75,6 +100,7 @@ class CommandGate {
   struct Accepted {
     roach::MotorCommand command;
     std::int64_t received_mono_ns;
+    std::string writer;
   };
   GateConfig config_;
   std::optional<Accepted> latest_;

@@ -1,0 +1,150 @@
+// One owner of the command topic: two planner binaries follow the same path against the
+// simulator twin (in process: radio and NatNet), the primary with ownership strength 100 and a
+// hot standby with 50. The gateway gets the primary's commands only; after kill -9 of the
+// primary the standby's commands reach the robot within the command topic's liveliness lease,
+// and the gateway reports one active writer throughout.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "harness.hpp"
+#include "process.hpp"
+#include "roachlab/twin/realtime_twin.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using roachlab::test::ChildProcess;
+constexpr int kDomain = 134;
+
+struct Delivered {
+  Clock::time_point at;
+  std::string writer;
+};
+
+TEST(PlannerStandby, TheStandbyTakesOverWhenThePrimaryDies) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 4;
+  cfg.start = {-1.0, 0.0, 0.0};
+  cfg.radio_link = "/tmp/roachlab_standby_test_" + std::to_string(getpid()) + "/radio0";
+  roachlab::twin::NatnetServerConfig natnet;
+  natnet.command_port = 0;
+  cfg.natnet = natnet;
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+
+  roachlab::dds::Participant participant(roachlab::test::loopback_config("standby_test", kDomain));
+  std::mutex m;
+  std::vector<Delivered> delivered;
+  // The command role's reader: EXCLUSIVE ownership, as the gateway's.
+  auto commands = participant.create_reader(
+      roachlab::dds::topics::kMotorCommand,
+      [&](const roach::MotorCommand&, const roachlab::dds::SampleMeta& meta) {
+        std::lock_guard<std::mutex> lock(m);
+        delivered.push_back({Clock::now(), meta.writer_guid});
+      });
+  roachlab::test::Collector<roach::ServiceStatus> statuses;
+  auto status_reader =
+      participant.create_reader(roachlab::dds::topics::kServiceStatus, statuses.callback());
+
+  auto with = [](std::vector<std::string> v) {
+    return roachlab::test::service_argv(std::move(v), kDomain);
+  };
+  ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}));
+  ChildProcess mocap(
+      with({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
+            std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1"}));
+  const std::vector<std::string> planner{PLANNER_PATH, "--planner",    "diff", "--path",
+                                         "straight",   "--path-scale", "0.6"};
+  auto primary_args = planner;
+  primary_args.insert(primary_args.end(), {"--ownership-strength", "100"});
+  auto standby_args = planner;
+  standby_args.insert(standby_args.end(), {"--ownership-strength", "50"});
+  ChildProcess primary(with(primary_args));
+  ChildProcess standby(with(standby_args));
+
+  // Walking under the primary.
+  const auto give_up = Clock::now() + 20s;
+  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 15.0)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_GE(twin.snapshot().truth.crank_rate[0], 15.0) << "the robot never walked";
+  std::this_thread::sleep_for(2s);
+  std::string primary_writer;
+  std::size_t before_kill = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_GT(delivered.size(), 20u);
+    primary_writer = delivered.back().writer;
+    std::string seq;
+    for (const auto& d : delivered)
+      seq += d.writer == primary_writer ? 'P' : 'S';
+    std::printf("delivered before the kill: %s\n", seq.c_str());
+    // Until the gateway side has discovered the stronger writer, the standby is the strongest it
+    // knows: at most its first command or two may pass. After that only the primary's.
+    for (std::size_t i = 3; i < delivered.size(); ++i)
+      EXPECT_EQ(delivered[i].writer, primary_writer) << "the standby's commands were delivered too";
+    before_kill = delivered.size();
+  }
+  const auto gw = roachlab::test::latest_status(statuses.samples(), "radio_gateway");
+  EXPECT_EQ(roachlab::test::counter_of(gw, "command_writers_active"), 1u);
+  EXPECT_EQ(roachlab::test::counter_of(gw, "command_writers_matched"), 2u);
+
+  const auto killed = Clock::now();
+  primary.kill(SIGKILL);
+  primary.wait(5s);
+  std::this_thread::sleep_for(2800ms);
+  ASSERT_TRUE(standby.running());
+  // Mean leg rate over 200 ms (a single reading swings with the gait and the steering).
+  double rate_after = 0.0;
+  for (int i = 0; i < 20; ++i) {
+    const auto truth = twin.snapshot().truth;
+    rate_after += 0.5 * (std::abs(truth.crank_rate[0]) + std::abs(truth.crank_rate[1])) / 20.0;
+    std::this_thread::sleep_for(10ms);
+  }
+
+  // Stop everything first (a DDS callback must never wait on this test's lock while the
+  // services shut down), then judge a copy of what was delivered.
+  for (ChildProcess* p : {&standby, &mocap, &gateway}) {
+    p->kill(SIGTERM);
+    p->wait(5s);
+  }
+  twin.stop();
+  std::vector<Delivered> got;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    got = delivered;
+  }
+  const auto& delivered_copy = got;
+  ASSERT_GT(delivered_copy.size(), before_kill + 15) << "no commands after the primary died";
+  Clock::time_point last_primary{}, first_standby{};
+  for (const auto& d : delivered_copy)
+    if (d.writer == primary_writer)
+      last_primary = d.at;
+  for (const auto& d : delivered_copy)
+    if (d.writer != primary_writer && d.at > last_primary) {
+      first_standby = d.at;
+      break;
+    }
+  ASSERT_NE(first_standby, Clock::time_point{});
+  EXPECT_NE(delivered_copy.back().writer, primary_writer);
+  const double gap_ms =
+      std::chrono::duration<double, std::milli>(first_standby - last_primary).count();
+  const double after_kill_ms =
+      std::chrono::duration<double, std::milli>(first_standby - killed).count();
+  std::printf(
+      "standby took over: command gap %.0f ms (%.0f ms after the kill); legs at %.1f "
+      "rad/s 3 s later\n",
+      gap_ms, after_kill_ms, rate_after);
+  // The 300 ms liveliness lease, the delivery and the 100 ms period: ~300-450 ms.
+  EXPECT_LT(gap_ms, 600.0);
+  EXPECT_GT(rate_after, 10.0) << "the robot does not walk under the standby";
+}
+
+}  // namespace
