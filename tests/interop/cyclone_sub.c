@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  /* The command topic has EXCLUSIVE ownership (one planner owns it); ownership kind must match
+   * between writer and reader, so a SHARED reader would be refused as incompatible. */
+  dds_qset_ownership(qos, DDS_OWNERSHIP_EXCLUSIVE);
   dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
   dds_delete_qos(qos);
   if (reader < 0) {
