@@ -24,6 +24,7 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 constexpr int kDomain = 127;
+constexpr int kForgeryDomain = 136;  // its own: ctest runs the two tests in parallel
 
 TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   roachlab::twin::TwinConfig cfg;
@@ -150,7 +151,7 @@ TEST(Mocap, DatagramsNotFromTheServerAreCountedAndDropped) {
   });
 
   roachlab::dds::Participant participant(
-      roachlab::test::loopback_config("mocap_forgery_test", kDomain));
+      roachlab::test::loopback_config("mocap_forgery_test", kForgeryDomain));
   roachlab::test::Collector<roach::RigidBodyPose> pose_samples;
   roachlab::test::Collector<roach::ServiceStatus> statuses;
   auto pose_reader =
@@ -160,7 +161,7 @@ TEST(Mocap, DatagramsNotFromTheServerAreCountedAndDropped) {
   ChildProcess mocap(
       roachlab::test::service_argv({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
                                     std::to_string(front.local_port()), "--interface", "127.0.0.1"},
-                                   kDomain));
+                                   kForgeryDomain));
   std::this_thread::sleep_for(1500ms);
   std::optional<roachlab::io::Endpoint> target;
   {
