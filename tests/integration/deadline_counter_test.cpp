@@ -32,8 +32,9 @@ roach::MotorCommand command(int i) {
 
 TEST(DeadlineCounter, CountsSlowLiveWritersButNotWritersThatLeft) {
   roachlab::dds::Participant gateway(config("radio_gateway"));
-  auto reader = gateway.create_reader(roachlab::dds::topics::kMotorCommand,
-                                      [](const roach::MotorCommand&, const roachlab::dds::SampleMeta&) {});
+  auto reader =
+      gateway.create_reader(roachlab::dds::topics::kMotorCommand,
+                            [](const roach::MotorCommand&, const roachlab::dds::SampleMeta&) {});
   const auto& c = reader->counters();
   {
     roachlab::dds::Participant planner(config("planner"));
@@ -68,6 +69,33 @@ TEST(DeadlineCounter, CountsSlowLiveWritersButNotWritersThatLeft) {
   std::this_thread::sleep_for(2s);
   EXPECT_EQ(c.deadline_missed.load(), after_leaving) << "an idle reader counts no misses";
   EXPECT_EQ(c.current_matches.load(), 0);
+}
+
+}  // namespace
+
+namespace {
+
+// A topic with AUTOMATIC liveliness (the pose: deadline 50 ms): a live writer that writes too
+// slowly is counted as well.
+TEST(DeadlineCounter, CountsSlowWritersOfAutomaticLivelinessTopics) {
+  roachlab::dds::Participant planner(config("planner"));
+  auto reader =
+      planner.create_reader(roachlab::dds::topics::kRigidBodyPose,
+                            [](const roach::RigidBodyPose&, const roachlab::dds::SampleMeta&) {});
+  const auto& c = reader->counters();
+  roachlab::dds::Participant mocap(config("mocap"));
+  auto writer = mocap.create_writer(roachlab::dds::topics::kRigidBodyPose);
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (c.current_matches.load() < 1 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(c.current_matches.load(), 1);
+  roach::RigidBodyPose p;
+  p.body_id(1);
+  for (int i = 0; i < 10; ++i) {  // 10 Hz against a 50 ms deadline
+    writer->write(p);
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_GE(c.deadline_missed.load(), 7u) << "alive writers " << c.alive_writers.load();
 }
 
 }  // namespace

@@ -293,7 +293,12 @@ class ReaderListener : public fdds::DataReaderListener {
     // DDS keeps reporting an instance whose writer has left (or lost liveliness) every deadline
     // period forever; such a writer is reported by the matched / liveliness counters, and an idle
     // reader's deadline count stays flat.
-    if (counters.current_matches.load() <= 0 || counters.alive_writers.load() <= 0)
+    // Topics with an infinite AUTOMATIC lease never report liveliness: there a matched writer is
+    // taken as alive.
+    const bool liveliness_tracked =
+        counters.liveliness_lost.load() > 0 || counters.liveliness_recovered.load() > 0;
+    if (counters.current_matches.load() <= 0 ||
+        (liveliness_tracked && counters.alive_writers.load() <= 0))
       return;
     counters.deadline_missed += 1;
     core_.emit({EventKind::kDeadlineMissed, false, topic_, "requested deadline missed",
