@@ -92,7 +92,22 @@ void GatewayNode::on_event(const dds::Event& e) {
   }
 }
 
+bool GatewayNode::stop_robot_at_start(const GatewayConfig& config) {
+  try {
+    io::SerialPort port(config.device, config.baud);
+    radio::RobotLink link(port, config.link);
+    link.stop_motors();
+    return true;
+  } catch (const std::exception& e) {
+    log::warn("could not stop the robot at start-up (", e.what(), "); retrying with the link");
+    return false;
+  }
+}
+
 bool GatewayNode::connect_and_start(radio::RobotLink& link) {
+  // Whatever the robot runs (the setpoint of a gateway that died) stops first: the firmware has
+  // no watchdog, and the start-up exchanges below may take a while or fail.
+  link.stop_motors();
   std::optional<std::string> version;
   for (int attempt = 0; attempt < 3 && !version && !app_.stop_requested(); ++attempt) {
     version = link.who_am_i();

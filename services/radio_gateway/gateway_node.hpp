@@ -37,6 +37,11 @@ struct GatewayConfig {
 class GatewayNode {
  public:
   GatewayNode(runtime::ServiceApp& app, dds::Participant& participant, GatewayConfig config);
+
+  // Before anything else at start-up (before DDS): one PID_STOP_MOTORS to the robot, which has no
+  // watchdog and keeps a dead gateway's last setpoint. Best effort: false (nothing sent) if the
+  // device cannot be opened now; the start-up sequence stops the motors again when it connects.
+  static bool stop_robot_at_start(const GatewayConfig& config);
   // Runs until the app is stopped: connects, runs the start-up sequence, exchanges commands and
   // telemetry, reconnects when the device vanishes, and stops the robot on the way out.
   void run();

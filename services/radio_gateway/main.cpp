@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
     cfg.gate.timeout_ns = static_cast<std::int64_t>(timeout_ms) * 1'000'000;
     cfg.link.reply_timeout = std::chrono::milliseconds(reply_timeout_ms);
     cfg.period = std::chrono::milliseconds(period_ms);
+    if (roachlab::gateway::GatewayNode::stop_robot_at_start(cfg))
+      roachlab::log::info("robot motors stopped at start-up");
     roachlab::dds::Participant participant(app.participant_config());
     roachlab::gateway::GatewayNode node(app, participant, cfg);
     node.run();

@@ -135,4 +135,57 @@ TEST(GatewayFailsafe, TelemetryKeepsFlowingWhileStoppedByThePlanner) {
   twin.stop();
 }
 
+// The robot has no watchdog: a gateway killed with -9 leaves the legs at their last setpoint.
+// A gateway that starts stops them before anything else (before its DDS participant and the
+// start-up exchanges), so deploy's restart of a dead gateway also stops a runaway robot.
+TEST(GatewayFailsafe, AStartingGatewayStopsLegsADeadOneLeftRunning) {
+  roachlab::twin::TwinConfig cfg;
+  cfg.seed = 5;
+  cfg.radio_link = "/tmp/roachlab_failsafe_restart_test_" + std::to_string(getpid()) + "/radio0";
+  roachlab::twin::RealtimeTwin twin(cfg);
+  twin.start();
+  ChildProcess first(
+      roachlab::test::service_argv({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}, kDomain));
+  ChildProcess commander(
+      roachlab::test::service_argv({ROACHLAB_PATH, "drive", "--left", "6", "--right", "6",
+                                    "--duration", "60", "--wait-ms", "15000"},
+                                   kDomain));
+  const auto give_up = Clock::now() + 20s;
+  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 25.0)
+    std::this_thread::sleep_for(5ms);
+  ASSERT_GE(twin.snapshot().truth.crank_rate[0], 25.0) << "robot never started walking";
+  first.kill(SIGKILL);
+  first.wait(5s);
+  commander.kill(SIGKILL);
+  commander.wait(5s);
+  std::this_thread::sleep_for(1s);
+  double running = 0.0;  // mean over 100 ms: one reading swings with the gait
+  for (int i = 0; i < 20; ++i) {
+    running += std::abs(twin.snapshot().truth.crank_rate[0]) / 20.0;
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_GT(running, 15.0)
+      << "the legs stopped without a gateway (the twin's firmware should keep the setpoint)";
+
+  const auto started = Clock::now();
+  ChildProcess second(
+      roachlab::test::service_argv({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}, kDomain));
+  Clock::time_point stopped{};
+  while (Clock::now() - started < 3s) {
+    const auto truth = twin.snapshot().truth;
+    if (std::abs(truth.crank_rate[0]) < 3.0 && std::abs(truth.crank_rate[1]) < 3.0) {
+      stopped = Clock::now();
+      break;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_NE(stopped, Clock::time_point{}) << "legs still turning 3 s after a gateway started";
+  const double ms = std::chrono::duration<double, std::milli>(stopped - started).count();
+  std::printf("legs stopped %.0f ms after a new gateway was started\n", ms);
+  EXPECT_LE(ms, 500.0);
+  second.kill(SIGTERM);
+  EXPECT_EQ(second.wait(5s), 0);
+  twin.stop();
+}
+
 }  // namespace
