@@ -20,5 +20,5 @@ for arg in "$@"; do [ "$prev" = --build-dir ] && build_dir=$arg; prev=$arg; done
 export ROACHLAB_TRANSPORT=loopback
 
 # Pure library tests in parallel; everything timing-sensitive (DDS deadlines, processes) serially.
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L unit -LE long
-ctest --test-dir "$build_dir" --output-on-failure -LE "unit|long|multihost"
+ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j "$(nproc)" -L unit -LE long
+ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -LE "unit|long|multihost"
