@@ -14,4 +14,4 @@ target_include_directories(roachlab_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_
 target_link_libraries(roachlab_experiments
   PUBLIC roachlab_planning roachlab_learning roachlab_sim
   PRIVATE roachlab_data roachlab_vision roachlab_twin ${OpenCV_LIBS} Threads::Threads
-          roachlab_warnings)
+          roachlab_core roachlab_warnings)

@@ -10,7 +10,7 @@ add_library(roachlab_learning STATIC
 add_library(roachlab::learning ALIAS roachlab_learning)
 target_include_directories(roachlab_learning PUBLIC include)
 target_link_libraries(roachlab_learning PUBLIC Eigen3::Eigen Threads::Threads
-                                        PRIVATE roachlab_warnings)
+                                        PRIVATE roachlab_core roachlab_warnings)
 # Dense float math: -O3 on top of the build type (RelWithDebInfo is -O2).
 # Threads: we split each batch's columns over std::threads ourselves (src/detail.hpp,
 # parallel_chunks). Not OpenMP: its default spin-waiting made 2 threads 3x slower than 1 on this

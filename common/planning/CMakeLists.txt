@@ -20,7 +20,7 @@ add_library(roachlab::planning ALIAS roachlab_planning)
 target_include_directories(roachlab_planning PUBLIC include)
 target_link_libraries(roachlab_planning
   PUBLIC roachlab_learning roachlab_state roachlab_sim Eigen3::Eigen
-  PRIVATE roachlab_warnings roachlab_learning_avx512_gcc12_workaround)
+  PRIVATE roachlab_core roachlab_warnings roachlab_learning_avx512_gcc12_workaround)
 # The rollout loop is dense float math like roachlab_learning: -O3 on top of the build type, and
 # the same single-threaded Eigen (no Eigen OpenMP GEMM; identical template instantiations).
 target_compile_options(roachlab_planning PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)

@@ -9,15 +9,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include "roachlab/core/splitmix64.hpp"
+
 namespace roachlab::data {
 namespace {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using core::splitmix64;
 
 struct RolloutResult {
   Dataset rows;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "roachlab/core/splitmix64.hpp"
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/model_kinds.hpp"
@@ -34,10 +35,7 @@ double since(Clock::time_point t0) {
 }
 
 std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
+  return core::splitmix64(x);
 }
 
 std::uint64_t hash_string(const std::string& s) {

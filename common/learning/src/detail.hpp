@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "roachlab/core/splitmix64.hpp"
 #include "roachlab/learning/types.hpp"
 
 namespace roachlab::learning::detail {
@@ -96,12 +97,7 @@ void parallel_chunks(int threads, int chunks, F&& f) {
 class SplitMix64 {
  public:
   explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return core::splitmix64_next(state_); }
   // Uniform in [0, 1) with 53 bits.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   // Uniform integer in [0, bound) (bound > 0), rejection sampling without bias.

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "detail.hpp"
+#include "roachlab/core/splitmix64.hpp"
 
 namespace roachlab::learning {
 
@@ -19,7 +20,7 @@ constexpr std::uint64_t kNoiseStream = 0x3C6EF372FE94F82Bull;
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
   detail::SplitMix64 mix(seed ^ stream);
   mix.next();
-  detail::SplitMix64 mix2(mix.next() + index * 0x9E3779B97F4A7C15ull);
+  detail::SplitMix64 mix2(mix.next() + index * core::kSplitMix64Gamma);
   return mix2.next();
 }
 

@@ -7,13 +7,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "roachlab/core/splitmix64.hpp"
+
 namespace roachlab::planning {
 
 std::uint64_t SplitMix64::next() {
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return core::splitmix64_next(state_);
 }
 
 double SplitMix64::uniform() {

@@ -12,6 +12,7 @@
 
 #include "hfield_contact.hpp"
 #include "model_names.hpp"
+#include "roachlab/core/splitmix64.hpp"
 
 namespace roachlab::sim {
 namespace {
@@ -25,18 +26,13 @@ constexpr double kSettleSeconds = 0.25;
 class Rng {
  public:
   void seed(std::uint64_t s) {
-    state_ = s ^ 0x9E3779B97F4A7C15ULL;
+    state_ = s ^ core::kSplitMix64Gamma;
     have_spare_ = false;
     for (int i = 0; i < 4; ++i) {
       next();
     }
   }
-  std::uint64_t next() {  // splitmix64
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return core::splitmix64_next(state_); }
   double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   double normal() {

@@ -6,7 +6,7 @@ add_executable(data_collect_bench collect_bench.cpp)
 target_link_libraries(data_collect_bench PRIVATE roachlab_data roachlab_warnings)
 
 add_executable(real_data_eval real_data_eval.cpp)
-target_link_libraries(real_data_eval PRIVATE roachlab_data roachlab_warnings
+target_link_libraries(real_data_eval PRIVATE roachlab_data roachlab_core roachlab_warnings
                                              roachlab_learning_avx512_gcc12_workaround)
 target_compile_definitions(real_data_eval PRIVATE
                            ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")

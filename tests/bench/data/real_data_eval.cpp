@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "roachlab/core/splitmix64.hpp"
 #include "roachlab/data/data.hpp"
 #include "roachlab/learning/learning.hpp"
 #include "roachlab/vision/pipeline.hpp"
@@ -24,12 +25,7 @@ using namespace roachlab;
 
 namespace {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using core::splitmix64;
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
