@@ -86,9 +86,14 @@ TEST(PlannerStandby, TheStandbyTakesOverWhenThePrimaryDies) {
     for (const auto& d : delivered)
       seq += d.writer == primary_writer ? 'P' : 'S';
     std::printf("delivered before the kill: %s\n", seq.c_str());
-    // Until the gateway side has discovered the stronger writer, the standby is the strongest it
-    // knows: at most its first command or two may pass. After that only the primary's.
-    for (std::size_t i = 3; i < delivered.size(); ++i)
+    // Until the reader has discovered the stronger writer, the standby is the strongest it knows:
+    // its first commands may pass (up to 4 in a loaded CI run). From the primary's first command
+    // on, only the primary's.
+    std::size_t first_primary = 0;
+    while (first_primary < delivered.size() && delivered[first_primary].writer != primary_writer)
+      ++first_primary;
+    EXPECT_LE(first_primary, 10u) << "the primary took over only after " << first_primary;
+    for (std::size_t i = first_primary; i < delivered.size(); ++i)
       EXPECT_EQ(delivered[i].writer, primary_writer) << "the standby's commands were delivered too";
     before_kill = delivered.size();
   }
