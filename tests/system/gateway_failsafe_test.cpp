@@ -26,6 +26,27 @@ using roachlab::test::ChildProcess;
 
 constexpr int kDomain = 126;
 
+// Waits up to `limit` for the left legs to turn faster than `rate` [rad/s]; true if they did.
+bool wait_walking(roachlab::twin::RealtimeTwin& twin, double rate, std::chrono::seconds limit) {
+  const auto give_up = Clock::now() + limit;
+  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < rate)
+    std::this_thread::sleep_for(5ms);
+  return twin.snapshot().truth.crank_rate[0] >= rate;
+}
+
+// The first moment within `limit` after `from` at which both legs turn slower than 3 rad/s
+// (time_point{} if they never did).
+Clock::time_point wait_stopped(roachlab::twin::RealtimeTwin& twin, Clock::time_point from,
+                               std::chrono::seconds limit) {
+  while (Clock::now() - from < limit) {
+    const auto truth = twin.snapshot().truth;
+    if (std::abs(truth.crank_rate[0]) < 3.0 && std::abs(truth.crank_rate[1]) < 3.0)
+      return Clock::now();
+    std::this_thread::sleep_for(1ms);
+  }
+  return {};
+}
+
 TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
   roachlab::twin::TwinConfig cfg;
   cfg.seed = 3;
@@ -52,26 +73,14 @@ TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
                                    kDomain));
 
   // Wait until the legs turn at close to 6 rev/s (~38 rad/s).
-  const auto give_up = Clock::now() + 20s;
-  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 25.0) {
-    std::this_thread::sleep_for(5ms);
-  }
-  ASSERT_GE(twin.snapshot().truth.crank_rate[0], 25.0) << "robot never started walking";
+  ASSERT_TRUE(wait_walking(twin, 25.0, 20s)) << "robot never started walking";
   std::this_thread::sleep_for(1500ms);  // steady walking
   EXPECT_GE(telemetry.load(), 10) << "no RobotTelemetry from the gateway";
   EXPECT_GT(last_rate.load(), 20.0) << "telemetry crank rate does not match the simulated robot";
 
   const auto killed = Clock::now();
   commander.kill(SIGKILL);
-  Clock::time_point stopped{};
-  while (Clock::now() - killed < 2s) {
-    const auto truth = twin.snapshot().truth;
-    if (std::abs(truth.crank_rate[0]) < 3.0 && std::abs(truth.crank_rate[1]) < 3.0) {
-      stopped = Clock::now();
-      break;
-    }
-    std::this_thread::sleep_for(1ms);
-  }
+  const Clock::time_point stopped = wait_stopped(twin, killed, 2s);
   ASSERT_NE(stopped, Clock::time_point{}) << "legs still turning 2 s after the commander died";
   const double ms = std::chrono::duration<double, std::milli>(stopped - killed).count();
   std::printf("legs stopped %.0f ms after the commander was killed\n", ms);
@@ -150,10 +159,7 @@ TEST(GatewayFailsafe, AStartingGatewayStopsLegsADeadOneLeftRunning) {
       roachlab::test::service_argv({ROACHLAB_PATH, "drive", "--left", "6", "--right", "6",
                                     "--duration", "60", "--wait-ms", "15000"},
                                    kDomain));
-  const auto give_up = Clock::now() + 20s;
-  while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 25.0)
-    std::this_thread::sleep_for(5ms);
-  ASSERT_GE(twin.snapshot().truth.crank_rate[0], 25.0) << "robot never started walking";
+  ASSERT_TRUE(wait_walking(twin, 25.0, 20s)) << "robot never started walking";
   first.kill(SIGKILL);
   first.wait(5s);
   commander.kill(SIGKILL);
@@ -170,15 +176,7 @@ TEST(GatewayFailsafe, AStartingGatewayStopsLegsADeadOneLeftRunning) {
   const auto started = Clock::now();
   ChildProcess second(
       roachlab::test::service_argv({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}, kDomain));
-  Clock::time_point stopped{};
-  while (Clock::now() - started < 3s) {
-    const auto truth = twin.snapshot().truth;
-    if (std::abs(truth.crank_rate[0]) < 3.0 && std::abs(truth.crank_rate[1]) < 3.0) {
-      stopped = Clock::now();
-      break;
-    }
-    std::this_thread::sleep_for(1ms);
-  }
+  const Clock::time_point stopped = wait_stopped(twin, started, 3s);
   ASSERT_NE(stopped, Clock::time_point{}) << "legs still turning 3 s after a gateway started";
   const double ms = std::chrono::duration<double, std::milli>(stopped - started).count();
   std::printf("legs stopped %.0f ms after a new gateway was started\n", ms);

@@ -40,35 +40,30 @@ inline CLI::Validator Range(double lo, double hi) {
       "[" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
 }
 
+namespace detail {
+// A finite number for which ok(v) holds; else "'<text>' is not a finite number<what>".
+inline CLI::Validator number_check(bool (*ok)(double), const std::string& what,
+                                   const std::string& name) {
+  return CLI::Validator(
+      [ok, what](const std::string& text) {
+        double v = 0.0;
+        if (!finite_number(text, &v) || !ok(v))
+          return "'" + text + "' is not a finite number" + what;
+        return std::string();
+      },
+      name);
+}
+}  // namespace detail
+
 // A finite number > 0.
-inline const CLI::Validator PositiveNumber = CLI::Validator(
-    [](const std::string& text) {
-      double v = 0.0;
-      if (!detail::finite_number(text, &v) || !(v > 0.0))
-        return "'" + text + "' is not a finite number > 0";
-      return std::string();
-    },
-    "POSITIVE");
-
+inline const CLI::Validator PositiveNumber =
+    detail::number_check([](double v) { return v > 0.0; }, " > 0", "POSITIVE");
 // A finite number >= 0.
-inline const CLI::Validator NonNegativeNumber = CLI::Validator(
-    [](const std::string& text) {
-      double v = 0.0;
-      if (!detail::finite_number(text, &v) || !(v >= 0.0))
-        return "'" + text + "' is not a finite number >= 0";
-      return std::string();
-    },
-    "NONNEGATIVE");
-
+inline const CLI::Validator NonNegativeNumber =
+    detail::number_check([](double v) { return v >= 0.0; }, " >= 0", "NONNEGATIVE");
 // Any finite number (positions, angles).
-inline const CLI::Validator Finite = CLI::Validator(
-    [](const std::string& text) {
-      double v = 0.0;
-      if (!detail::finite_number(text, &v))
-        return "'" + text + "' is not a finite number";
-      return std::string();
-    },
-    "FINITE");
+inline const CLI::Validator Finite =
+    detail::number_check([](double) { return true; }, "", "FINITE");
 
 // Decimal digits only (for unsigned options: no sign, so "-1" is not 2^64 - 1).
 inline const CLI::Validator Unsigned = CLI::Validator(
