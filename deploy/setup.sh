@@ -5,8 +5,11 @@
 #
 # usage: deploy/setup.sh [--sanitize] [--build-dir DIR] [--build-type TYPE] [--no-install]
 #                        [--no-build] [--jobs N]
-#   --sanitize     AddressSanitizer + UndefinedBehaviorSanitizer build (default dir build-asan/)
+#   --sanitize     AddressSanitizer + UndefinedBehaviorSanitizer build (default dir build-asan/;
+#                  benchmarks are left out: figures measured under the sanitizers mean nothing)
+#   --build-dir    build directory (default build/, or build-asan/ with --sanitize)
 #   --build-type   CMake build type (default RelWithDebInfo)
+#   --jobs N       parallel compile jobs (default: the number of cores)
 #   --no-install   do not touch packages (fail if something is missing)
 #   --no-build     only install packages
 set -euo pipefail
@@ -28,7 +31,7 @@ while [ $# -gt 0 ]; do
     --no-install) install=0 ;;
     --no-build) build=0 ;;
     --jobs) jobs=$2; shift ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^[^#]/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
   shift
@@ -70,8 +73,10 @@ launcher=()
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
+benchmarks=ON
+[ "$sanitize" = ON ] && benchmarks=OFF
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" \
-  -DROACHLAB_SANITIZE="$sanitize" "${launcher[@]}" >"$build_dir/configure.log" 2>&1 || {
+  -DROACHLAB_SANITIZE="$sanitize" -DROACHLAB_BUILD_BENCHMARKS="$benchmarks" "${launcher[@]}" >"$build_dir/configure.log" 2>&1 || {
   cat "$build_dir/configure.log" >&2
   echo "setup.sh: configure failed (log above)" >&2
   exit 1
