@@ -6,6 +6,10 @@
 
   Naming: participant.<transport> for participants; <role>.writer and <role>.reader for endpoints.
   Durations are <sec>/<nanosec>.
+
+  Every endpoint keeps up to 256 instances (keys: robot, rigid body, camera, service) of up to 20
+  samples each (every history depth here is at most 4). Fast DDS's default is 10 instances: a Motive stream with 11 rigid bodies, or an 11th service on the domain, would
+  be dropped by every reader (the interop test writes 12 keys per topic to hold this).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -118,6 +122,7 @@
     <data_writer profile_name="control_command.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
@@ -138,6 +143,7 @@
     <data_reader profile_name="control_command.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -158,6 +164,7 @@
     <data_writer profile_name="sensor_pose.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -168,6 +175,7 @@
     <data_reader profile_name="sensor_pose.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -182,6 +190,7 @@
     <data_writer profile_name="sensor_telemetry.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -192,6 +201,7 @@
     <data_reader profile_name="sensor_telemetry.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -206,6 +216,7 @@
     <data_writer profile_name="camera_image.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -217,6 +228,7 @@
     <data_reader profile_name="camera_image.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -233,6 +245,7 @@
     <data_writer profile_name="terrain_features.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -243,6 +256,7 @@
     <data_reader profile_name="terrain_features.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -256,6 +270,7 @@
     <data_writer profile_name="latched_config.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -265,6 +280,7 @@
     <data_reader profile_name="latched_config.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -277,6 +293,7 @@
     <data_writer profile_name="planner_status.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -287,6 +304,7 @@
     <data_reader profile_name="planner_status.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -301,6 +319,7 @@
     <data_writer profile_name="service_status.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -311,6 +330,7 @@
     <data_reader profile_name="service_status.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -325,6 +345,7 @@
     <data_writer profile_name="sim_control.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -334,6 +355,7 @@
     <data_reader profile_name="sim_control.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <resourceLimitsQos><max_samples>5120</max_samples><max_instances>256</max_instances><max_samples_per_instance>20</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
