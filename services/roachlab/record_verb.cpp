@@ -6,6 +6,7 @@
 // the robot meanwhile).
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 
@@ -38,8 +39,15 @@ struct RecordOptions {
 data::DatasetWriter open_writer(const RecordOptions& o, const data::DatasetInfo& info,
                                 std::int32_t* first_id) {
   *first_id = 0;
-  if (!o.append)
+  if (!o.append) {
+    const std::filesystem::path dir(o.out);
+    if (std::filesystem::exists(dir / data::kMetaFileName) ||
+        std::filesystem::exists(dir / data::kStepsFileName))
+      throw std::invalid_argument("--out " + o.out +
+                                  " already holds a data set: --append continues it, or choose "
+                                  "another folder");
     return data::DatasetWriter::create(o.out, info);
+  }
   auto writer = data::DatasetWriter::append(o.out);
   if (writer.info().feature_dim != info.feature_dim)
     throw std::invalid_argument("--append: " + o.out + " holds features of size " +

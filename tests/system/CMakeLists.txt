@@ -95,3 +95,9 @@ add_test(NAME system.monitor_through_a_discovery_server
           $<TARGET_FILE:mocap> $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
 set_tests_properties(system.monitor_through_a_discovery_server PROPERTIES
   LABELS "system" TIMEOUT 60)
+
+# Every data / learning verb of the CLI: main path and main error (tiny data, ~30 s).
+add_test(NAME system.cli_verbs_main_paths_and_errors
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_verbs_test.sh" $<TARGET_FILE:roachlab>
+          "${ROACHLAB_SHARED_DIR}/data/velociroach-lab")
+set_tests_properties(system.cli_verbs_main_paths_and_errors PROPERTIES LABELS "system" TIMEOUT 180)

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Every data / learning verb of the roachlab CLI on its main path and its main error, as a lab user
+# runs them (tiny data sets, a few epochs, one short run). Asserts:
+#   collect         writes a data set of the asked rollouts x steps; an unknown terrain exits 2
+#   import-lab      reads the real lab logs (every row); a truncated CSV is an error naming file
+#                   and line, and writes nothing
+#   train           trains on the imported real logs; its model beats constant velocity at k = 5 in
+#                   position on those logs (evaluate-model; the data it was trained on, so this
+#                   checks the pipeline, not generalisation); an image model on a data set
+#                   without features exits 2
+#   evaluate-model  prints the k = 5 and k = 10 tables with both baselines; a truncated model file
+#                   is an error that says so
+#   follow          the MPC with a model trained on collected data and the differential drive
+#                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
+#   record          refuses a folder that already holds a data set unless --append (exit 2),
+#                   before touching DDS
+#   experiments     an unknown --only exits 2 (its main path is experiments.smoke_suite)
+#   dataset recover rows a killed recorder left after the committed ones are cut off and the set
+#                   loads; a file cut into its committed rows is refused
+# usage: cli_verbs_test.sh <roachlab> <lab_logs_dir>
+set -euo pipefail
+roachlab=$1 logs=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fails=0
+pass() { echo "ok: $*"; }
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect_error <exit code> <text in stderr> <command...>
+expect_error() {
+  local want=$1 text=$2
+  shift 2
+  local rc=0
+  "$roachlab" "$@" >"$work/out.txt" 2>"$work/err.txt" || rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    fail "roachlab $* exited $rc, expected $want: $(head -c 300 "$work/err.txt")"
+  elif ! grep -q -- "$text" "$work/err.txt"; then
+    fail "roachlab $*: stderr lacks '$text': $(head -c 300 "$work/err.txt")"
+  else
+    pass "roachlab $* -> exit $rc, '$(head -n 1 "$work/err.txt" | cut -c1-100)'"
+  fi
+}
+
+# rows_of <dataset>: the row count from meta.json
+rows_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]+'/meta.json'))['rows'])" "$1"; }
+
+# ---- collect
+"$roachlab" collect --rollouts 8 --steps 20 --seed 3 --out sim >collect.txt
+rows=$(rows_of sim)
+if [ "$rows" -eq 160 ]; then pass "collect: 8 x 20 rows"; else fail "collect wrote $rows rows, not 160"; fi
+expect_error 2 "unknown terrain 'lava'" collect --terrain lava --out lava
+
+# ---- import-lab
+"$roachlab" import-lab --logs "$logs" --out real >import.txt
+csv_rows=0
+for t in carpet styrofoam gravel turf; do
+  csv_rows=$((csv_rows + $(tail -n +2 "$logs/$t.csv" | wc -l)))
+done
+rows=$(rows_of real)
+if [ "$rows" -gt 30000 ] && [ "$rows" -le "$csv_rows" ]; then
+  pass "import-lab: $rows rows of $csv_rows CSV lines (step 0 rows hold no transition)"
+else
+  fail "import-lab wrote $rows rows from $csv_rows CSV lines"
+fi
+mkdir badlogs
+cp "$logs"/*.csv badlogs/
+head -c 100000 "$logs/carpet.csv" >badlogs/carpet.csv
+expect_error 1 "carpet.csv:[0-9]*: .*columns" import-lab --logs badlogs --out bad
+[ ! -e bad/meta.json ] && pass "import-lab: nothing written from bad logs" ||
+  fail "import-lab left bad/meta.json behind"
+
+# ---- train + evaluate-model on the real logs
+"$roachlab" train --data real --out real.model --epochs 3 --seed 1 >train.txt
+"$roachlab" evaluate-model --data real --model real.model >eval.txt
+# The k = 5 table's position column (3rd cell) for the constant-velocity baseline and the model.
+k5() { awk -v row="$1" '/^\| k = 5 \|/ {t=1; next} /^k = 10/ {t=0} t && index($0, "| " row " |") == 1 {split($0, c, "|"); gsub(/ /, "", c[4]); print c[4]}' eval.txt; }
+cv=$(k5 "constant velocity")
+model=$(k5 "real.model")
+if [ -n "$cv" ] && [ -n "$model" ] && awk -v m="$model" -v c="$cv" 'BEGIN {exit !(m < c)}'; then
+  pass "evaluate-model: k = 5 position error $model m < constant velocity $cv m"
+else
+  fail "evaluate-model: model '$model' vs constant velocity '$cv' (k = 5 position)"
+  cat eval.txt
+fi
+grep -q "^| no change |" eval.txt && grep -q "^k = 10" eval.txt &&
+  pass "evaluate-model: both baselines and k = 10" || fail "evaluate-model: tables incomplete"
+expect_error 2 "needs a data set with terrain features" train --data sim --model image --out img.model
+head -c 5000 real.model >trunc.model
+expect_error 1 "truncated" evaluate-model --data real --model trunc.model
+
+# ---- follow
+"$roachlab" train --data sim --out sim.model --epochs 2 >/dev/null
+for planner in mppi diff; do
+  args=(follow --planner "$planner" --path straight --max-steps 60)
+  [ "$planner" = mppi ] && args+=(--model sim.model --samples 50 --plot follow.png)
+  "$roachlab" "${args[@]}" >"follow_$planner.txt"
+  cost=$(sed -n 's/.*: cost \([-0-9.e+]*\) +\/-.*/\1/p' "follow_$planner.txt")
+  if [ -n "$cost" ] && awk -v c="$cost" 'BEGIN {exit !(c == c + 0 && c > 0 && c < 1e6)}'; then
+    pass "follow --planner $planner: cost $cost"
+  else
+    fail "follow --planner $planner printed no finite cost: $(tail -n 2 "follow_$planner.txt")"
+  fi
+done
+if [ -s follow.png ] && [ "$(head -c 4 follow.png | tail -c 3)" = PNG ]; then
+  pass "follow --plot wrote a PNG"
+else
+  fail "follow --plot wrote no PNG"
+fi
+expect_error 2 "needs --model" follow --planner mppi
+
+# ---- record, experiments
+expect_error 2 "already holds a data set: --append" record --out sim --rollouts 1
+expect_error 2 "bogus" experiments --only bogus
+
+# ---- dataset recover: a recorder killed mid-rollout leaves uncommitted rows after the committed
+# ones (here 1000 bytes of a partial rollout); recover cuts them off and the set loads again. A
+# file cut short into its committed rows is refused: recover never invents data.
+cp -r sim cut
+tail -c 1000 sim/steps.npy >>cut/steps.npy
+if "$roachlab" evaluate-model --data cut --model sim.model >/dev/null 2>&1; then
+  fail "a steps.npy with a partial rollout appended loads without recover"
+fi
+"$roachlab" dataset recover cut >recover.txt
+rows=$(rows_of cut)
+if [ "$rows" -eq 160 ] && [ "$(stat -c %s cut/steps.npy)" -eq "$(stat -c %s sim/steps.npy)" ] &&
+  "$roachlab" evaluate-model --data cut --model sim.model >/dev/null; then
+  pass "dataset recover: back to the 160 committed rows and the data set loads"
+else
+  fail "dataset recover left $rows rows: $(cat recover.txt)"
+fi
+cp -r sim short
+truncate -s $(($(stat -c %s sim/steps.npy) - 1000)) short/steps.npy
+expect_error 1 "committed rows are lost" dataset recover short
+
+if [ "$fails" -ne 0 ]; then
+  echo "$fails check(s) failed"
+  exit 1
+fi
+echo "PASS: every CLI verb's main path and main error"
