@@ -301,4 +301,57 @@ Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOpti
   return ds;
 }
 
+std::vector<LabRolloutCommands> read_lab_commands(const std::filesystem::path& folder,
+                                                  const LabImportOptions& o) {
+  const std::vector<std::string> names = default_terrain_names();
+  std::vector<LabRolloutCommands> out;
+  std::int32_t next_id = 0;
+  for (const std::string& terrain : o.terrains) {
+    const auto it = std::find(names.begin(), names.end(), terrain);
+    if (it == names.end())
+      throw std::invalid_argument("read_lab_commands: unknown terrain \"" + terrain + "\"");
+    const auto label = static_cast<std::int32_t>(it - names.begin());
+    const std::filesystem::path path = folder / (terrain + ".csv");
+    const std::vector<Row> rows = read_csv(path);
+    const Row* prev = nullptr;
+    bool keep = false;
+    for (const Row& r : rows) {
+      if (!prev || prev->rollout != r.rollout) {
+        keep = r.vel;
+        if (keep) {
+          LabRolloutCommands c;
+          c.id = next_id;
+          c.name = r.rollout;
+          c.terrain = terrain;
+          c.label = label;
+          out.push_back(std::move(c));
+        }
+        ++next_id;
+      } else if (r.step != prev->step + 1) {
+        throw std::runtime_error(path.string() + ": rollout " + r.rollout + " step " +
+                                 std::to_string(r.step) + " does not follow " +
+                                 std::to_string(prev->step));
+      }
+      if (keep)
+        out.back().actions.push_back({std::trunc(r.cur_left) / kSetpointPerRevS,
+                                      std::trunc(r.cur_right) / kSetpointPerRevS});
+      prev = &r;
+    }
+  }
+  return out;
+}
+
+LabGroup lab_group(const std::string& rollout_name) {
+  // Carpet sessions before 2018-02-13 11:52 drew 4-12 Hz (the folder names sort by time).
+  if (rollout_name.rfind("carpet_", 0) == 0)
+    return rollout_name < "carpet_2018_02_13_11_52" ? LabGroup::kA : LabGroup::kB;
+  if (rollout_name.rfind("gravel_", 0) == 0)
+    return LabGroup::kA;
+  return LabGroup::kB;
+}
+
+const char* lab_group_name(LabGroup g) {
+  return g == LabGroup::kA ? "A" : "B";
+}
+
 }  // namespace roachlab::data

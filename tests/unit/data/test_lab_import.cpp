@@ -190,3 +190,34 @@ TEST(DataLabImport, MissingFolderNamesTheFile) {
         << e.what();
   }
 }
+
+TEST(DataLabImport, CommandSequencesForReplay) {
+  const auto folder = test::shared_path("data/velociroach-lab/carpet.csv").parent_path();
+  const std::vector<data::LabRolloutCommands> cmds = data::read_lab_commands(folder);
+  // Every velocity-mode rollout (830 minus the 10 PWM ones), 50 steps each, step 0 stopped.
+  ASSERT_EQ(cmds.size(), 820u);
+  const data::Dataset& ds = imported();
+  std::map<std::int32_t, const data::LabRolloutCommands*> by_id;
+  for (const auto& c : cmds) {
+    ASSERT_EQ(c.actions.size(), 50u) << c.name;
+    EXPECT_EQ(c.actions[0][0], 0.0);
+    EXPECT_EQ(c.actions[0][1], 0.0);
+    by_id[c.id] = &c;
+  }
+  // Same ids, names and actions as the imported rows.
+  for (std::size_t i = 0; i < ds.size(); i += 97) {
+    const auto it = by_id.find(ds.rollout[i]);
+    ASSERT_NE(it, by_id.end());
+    EXPECT_EQ(it->second->name, ds.info.rollout_names.at(ds.rollout[i]));
+    EXPECT_EQ(it->second->actions[static_cast<std::size_t>(ds.step[i])], ds.actions[i]);
+  }
+  // STATS.md groups: rollouts per group (section 5 counts carpet A 131 valid of 141).
+  std::map<std::string, int> groups;
+  for (const auto& c : cmds)
+    groups[c.terrain + " " + data::lab_group_name(data::lab_group(c.name))]++;
+  EXPECT_EQ(groups["carpet B"], 164);
+  EXPECT_EQ(groups["carpet A"], 143);
+  EXPECT_EQ(groups["gravel A"], 138);
+  EXPECT_EQ(groups["styrofoam B"], 201);
+  EXPECT_EQ(groups["turf B"], 174);
+}

@@ -84,4 +84,26 @@ struct LabImportReport {
 Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOptions& options = {},
                         LabImportReport* report = nullptr);
 
+// The full command sequence of one velocity-mode lab rollout: every CSV row, whatever its
+// measurement flags (a rollout's commands are valid even where its mocap is not), for replaying
+// the real commands in the simulator. Ids and names are those of import_lab_logs with the same
+// options (PWM rollouts are left out but keep their id).
+struct LabRolloutCommands {
+  std::int32_t id = 0;
+  std::string name;  // "<folder>/<index>"
+  std::string terrain;
+  std::int32_t label = kUnknownTerrain;
+  std::vector<state::Action> actions;  // per step 0..: trunc(cur) / 65.536 [rev/s], as imported
+};
+// Reads the same files with the same parser as import_lab_logs (throws the same errors).
+std::vector<LabRolloutCommands> read_lab_commands(const std::filesystem::path& folder,
+                                                  const LabImportOptions& options = {});
+
+// STATS.md's command groups: A = PID velocity mode with setpoints uniform in 4-12 Hz (carpet
+// 2018-01-18/19 and 2018-02-13 before 11:52, all gravel), B = 2-9 Hz (carpet from 2018-02-13
+// 11:52 on, all styrofoam and turf). From the rollout name "<terrain>_<date-time>/<index>".
+enum class LabGroup { kA, kB };
+LabGroup lab_group(const std::string& rollout_name);
+const char* lab_group_name(LabGroup g);  // "A", "B"
+
 }  // namespace roachlab::data
