@@ -1,5 +1,6 @@
 #include "roachlab/data/collection.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -63,7 +64,10 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
   }
   const double t0 = sim.time();
   out.rows.reserve(static_cast<std::size_t>(cs.steps));
-  for (int step = 0; step < cs.steps; ++step) {
+  const std::vector<state::Action>* replay =
+      cs.replay.empty() ? nullptr : &cs.replay[index % cs.replay.size()];
+  const int steps = replay ? std::min(cs.steps, static_cast<int>(replay->size())) : cs.steps;
+  for (int step = 0; step < steps; ++step) {
     const sim::GroundTruth g = sim.ground_truth();
     if (g.diverged) {
       out.diverged = true;
@@ -76,7 +80,8 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
       return out;
     }
     int steering = 0;
-    const state::Action a = policy.next(*s, &steering);
+    const state::Action a =
+        replay ? (*replay)[static_cast<std::size_t>(step)] : policy.next(*s, &steering);
     out.steered += steering != 0 ? 1 : 0;
     sim.set_velocity_setpoint(planning::setpoint_counts_per_ms(a[0]),
                               planning::setpoint_counts_per_ms(a[1]));
@@ -132,6 +137,13 @@ Dataset collect(const CollectionSettings& cs, CollectionReport* report) {
     throw std::invalid_argument("collect: feature_dim > 0 needs a feature callback");
   RandomPolicy check(cs.policy, 0);  // validates the policy settings
   (void)check;
+  for (const auto& seq : cs.replay) {
+    if (seq.empty())
+      throw std::invalid_argument("collect: an empty replay sequence");
+    for (const state::Action& a : seq)
+      if (!std::isfinite(a[0]) || !std::isfinite(a[1]))
+        throw std::invalid_argument("collect: a replay action is not finite");
+  }
   const auto t_start = std::chrono::steady_clock::now();
   std::vector<RolloutResult> results(cs.rollouts);
   std::atomic<std::size_t> next{0};

@@ -190,6 +190,34 @@ TEST(DataCollection, SteerBackKeepsTheRobotNearTheCircle) {
   }
 }
 
+TEST(DataCollection, ReplaysGivenCommandSequences) {
+  data::CollectionSettings cs;
+  cs.rollouts = 3;
+  cs.steps = 50;
+  cs.threads = 1;
+  std::vector<state::Action> a, b;
+  for (int k = 0; k < 20; ++k) {
+    a.push_back({k == 0 ? 0.0 : 3.0 + 0.1 * k, 5.0});
+    b.push_back({k == 0 ? 0.0 : 7.0, k == 0 ? 0.0 : 3.0});
+  }
+  cs.replay = {a, b};
+  const data::Dataset ds = data::collect(cs);
+  const auto ranges = data::rollout_ranges(ds);
+  ASSERT_EQ(ranges.size(), 3u);
+  for (std::size_t r = 0; r < 3; ++r) {
+    const std::vector<state::Action>& want = r % 2 == 0 ? a : b;
+    ASSERT_EQ(ranges[r].end - ranges[r].begin, 20u);  // the sequence's length
+    for (std::size_t i = ranges[r].begin; i < ranges[r].end; ++i)
+      EXPECT_EQ(ds.actions[i], want[i - ranges[r].begin]);
+  }
+  // Rollout 1 (left 7, right 3 Hz) turns the robot clockwise.
+  const state::State& s0 = ds.states[ranges[1].begin];
+  const state::State& s1 = ds.states[ranges[1].end - 1];
+  EXPECT_LT(state::wrap_angle(state::yaw_of(s1) - state::yaw_of(s0)), -0.3);
+  cs.replay = {{}};
+  EXPECT_THROW(data::collect(cs), std::invalid_argument);
+}
+
 TEST(DataCollection, BadSettingsThrow) {
   data::CollectionSettings cs;
   cs.rollouts = 1;

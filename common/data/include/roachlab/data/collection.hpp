@@ -80,6 +80,11 @@ struct CollectionSettings {
   int feature_dim = 0;
   std::string feature_extractor;
   std::function<std::vector<float>(const RolloutStart&)> features;
+  // Replay instead of the random policy (e.g. the real lab logs' command sequences,
+  // read_lab_commands): when not empty, rollout i sends replay[i % replay.size()][step] at each
+  // step and runs min(steps, that sequence's length) steps. The start pose and seed are drawn as
+  // for the random policy.
+  std::vector<std::vector<state::Action>> replay;
   // Called for each finished rollout (rows [begin, end) of the partial data set passed), under a
   // lock, in completion order: e.g. DatasetWriter::write_rollout for live recording.
   std::function<void(const Dataset& rollout)> on_rollout;
