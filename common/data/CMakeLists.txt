@@ -5,6 +5,7 @@
 find_package(Threads REQUIRED)
 
 add_library(roachlab_data STATIC
+  src/calibration.cpp
   src/collection.cpp
   src/dataset.cpp
   src/evaluation.cpp

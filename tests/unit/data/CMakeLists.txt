@@ -15,3 +15,5 @@ roachlab_add_gtest(data_collection_test SOURCES test_collection.cpp LIBS roachla
                    LABELS unit)
 roachlab_add_gtest(data_evaluation_test SOURCES test_evaluation.cpp LIBS roachlab_data
                    LABELS unit)
+roachlab_add_gtest(data_calibration_test SOURCES test_calibration.cpp LIBS roachlab_data
+                   LABELS unit)

@@ -1,6 +1,7 @@
 // Umbrella header of roachlab_data.
 #pragma once
 
+#include "roachlab/data/calibration.hpp"
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
