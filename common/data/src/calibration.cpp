@@ -175,14 +175,19 @@ YawSpectrum welch_psd(const std::vector<std::vector<double>>& series, double fs,
     std::fill(out.psd.begin(), out.psd.end(), kNaN);
     return out;
   }
-  double variance = 0;
+  double variance = 0, power = 0, moment = 0;
   std::size_t peak = 1;
   for (std::size_t k = 0; k <= half; ++k) {
     out.psd[k] /= static_cast<double>(out.segments);
     variance += out.psd[k] * fs / static_cast<double>(n);
-    if (k >= 1 && out.psd[k] > out.psd[peak])
-      peak = k;
+    if (k >= 1) {
+      power += out.psd[k];
+      moment += out.psd[k] * out.frequency[k];
+      if (out.psd[k] > out.psd[peak])
+        peak = k;
+    }
   }
+  out.centroid_hz = power > 0 ? moment / power : kNaN;
   out.peak_hz = out.frequency[peak];
   out.peak_power = out.psd[peak];
   out.variance = variance;

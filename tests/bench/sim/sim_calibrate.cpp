@@ -6,19 +6,31 @@
 //
 // The real figures below are transcribed from STATS.md for the group the simulator is matched to
 // on each terrain: carpet B, styrofoam B, turf B (2-9 Hz) and gravel A (4-12 Hz).
+//
+// The NEW cells (issue 16: roll/pitch oscillation per command bin, yaw-rate spectrum peak, crank
+// lag b2, straight-command yaw drift, speed per Hz) are not transcribed: they are computed by the
+// same code (roachlab/data/calibration.hpp) on the real logs (--lab, imported with
+// roachlab::data::import_lab_logs) and on simulated rollouts that replay the real rollouts'
+// command sequences of the same group (roachlab::data::collect with CollectionSettings::replay).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "roachlab/data/calibration.hpp"
+#include "roachlab/data/collection.hpp"
+#include "roachlab/data/lab_import.hpp"
 #include "roachlab/sim/simulator.hpp"
 
 namespace rs = roachlab::sim;
+namespace rd = roachlab::data;
 
 namespace {
 
@@ -507,6 +519,149 @@ void report(rs::Terrain t, const std::vector<Transition>& tr, Score* total) {
   total->out += sc.out;
 }
 
+// ---- new cells: same code on the real logs and on replayed simulated rollouts ---------------
+constexpr std::size_t kMinBinSamples = 50;  // oscillation bins scored when both sides have this
+
+rd::LabGroup group_for(rs::Terrain t) {
+  return t == rs::Terrain::kGravel ? rd::LabGroup::kA : rd::LabGroup::kB;
+}
+
+bool in_group(const std::string& name, const std::string& terrain, rd::LabGroup g) {
+  return name.rfind(terrain + "_", 0) == 0 && rd::lab_group(name) == g;
+}
+
+struct LabLogs {
+  rd::Dataset rows;
+  std::vector<rd::LabRolloutCommands> commands;
+};
+
+// One row of the new-cells table; scored when `scored`.
+void cell(const char* metric, std::size_t n_sim, std::size_t n_real, double sim, double real,
+          int prec, bool scored, Score* sc) {
+  std::string r, pass;
+  if (!std::isnan(sim) && !std::isnan(real) && std::abs(real) > 1e-12) {
+    const double q = sim / real;
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.2f", q);
+    r = buf;
+    if (scored) {
+      const bool ok = q >= 1.0 / 1.5 && q <= 1.5;
+      pass = ok ? "pass" : "**FAIL**";
+      (ok ? sc->ok : sc->out)++;
+    }
+  } else if (scored) {
+    pass = "**FAIL** (no value)";
+    sc->out++;
+  }
+  if (!scored && pass.empty())
+    pass = "(not scored)";
+  std::printf("| %s | %zu | %zu | %s | %s | %s | %s |\n", metric, n_sim, n_real,
+              num(sim, prec).c_str(), num(real, prec).c_str(), r.c_str(), pass.c_str());
+}
+
+std::string psd_line(const rd::YawSpectrum& s) {
+  std::string out;
+  for (std::size_t k = 1; k < s.psd.size(); ++k) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%s%.3f", k > 1 ? " " : "", s.psd[k]);
+    out += buf;
+  }
+  return out;
+}
+
+void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& lab, int rollouts,
+                      std::uint64_t seed, Score* total) {
+  const std::string terrain = rs::terrain_name(t);
+  const rd::LabGroup g = group_for(t);
+  // Real side: the group's imported rows.
+  std::vector<std::int32_t> ids;
+  for (const auto& [id, name] : lab.rows.info.rollout_names)
+    if (in_group(name, terrain, g))
+      ids.push_back(id);
+  const rd::Dataset real_rows = rd::select_rollouts(lab.rows, ids);
+  const std::vector<rd::CalibrationStep> real = rd::calibration_steps(real_rows);
+  // Simulated side: replay `rollouts` of the group's command sequences, evenly spread over them
+  // (every session represented), from step 0 (stopped) as recorded.
+  std::vector<const rd::LabRolloutCommands*> pool;
+  for (const auto& c : lab.commands)
+    if (in_group(c.name, terrain, g))
+      pool.push_back(&c);
+  rd::CollectionSettings cs;
+  cs.sim = base;
+  cs.sim.arena.cells = {t};
+  cs.sim.arena.nx = cs.sim.arena.ny = 1;
+  cs.rollouts = static_cast<std::size_t>(rollouts);
+  cs.steps = 50;
+  cs.seed = seed;
+  cs.threads = 1;
+  const std::size_t n_replay = std::min(pool.size(), cs.rollouts);
+  for (std::size_t i = 0; i < n_replay; ++i)
+    cs.replay.push_back(pool[i * pool.size() / n_replay]->actions);
+  rd::CollectionReport rep;
+  const rd::Dataset sim_rows = rd::collect(cs, &rep);
+  const std::vector<rd::CalibrationStep> sim = rd::calibration_steps(sim_rows, 2);
+
+  const rd::CalibrationSettings settings;
+  const rd::CalibrationCells cs_sim = rd::calibration_cells(sim, settings);
+  const rd::CalibrationCells cs_real = rd::calibration_cells(real, settings);
+
+  std::printf(
+      "\n### NEW cells, %s (sim, %zu replayed real command sequences of %zu, %zu diverged) vs "
+      "%s %s (real, %zu rollouts)\n\n",
+      terrain.c_str(), rep.rollouts, pool.size(), rep.diverged_rollouts, terrain.c_str(),
+      rd::lab_group_name(g), ids.size());
+  std::printf("| metric | n sim | n real | sim | real | ratio | pass (within 1.5x) |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  Score sc;
+  for (int which = 0; which < 2; ++which) {
+    for (std::size_t b = 0; b < cs_sim.oscillation.size(); ++b) {
+      const rd::OscillationBin& s = cs_sim.oscillation[b];
+      const rd::OscillationBin& r = cs_real.oscillation[b];
+      if (s.n < kMinBinSamples && r.n < kMinBinSamples)
+        continue;
+      char name[96];
+      std::snprintf(name, sizeof(name), "a. %s sd [rad], (L+R)/2 of a_t-1 %g-%g Hz",
+                    which == 0 ? "roll" : "pitch", s.lo, s.hi);
+      const bool scored = s.n >= kMinBinSamples && r.n >= kMinBinSamples;
+      cell(name, s.n, r.n, which == 0 ? s.roll_sd : s.pitch_sd, which == 0 ? r.roll_sd : r.pitch_sd,
+           3, scored, &sc);
+    }
+  }
+  const rd::YawSpectrum& ps = cs_sim.spectrum;
+  const rd::YawSpectrum& pr = cs_real.spectrum;
+  cell("b. yaw-rate PSD peak frequency [Hz]", ps.segments, pr.segments, ps.peak_hz, pr.peak_hz, 3,
+       true, &sc);
+  cell("b. yaw-rate PSD at the peak [(rad/s)^2/Hz]", ps.segments, pr.segments, ps.peak_power,
+       pr.peak_power, 3, true, &sc);
+  cell("b. yaw-rate variance (PSD integral) [(rad/s)^2]", ps.segments, pr.segments, ps.variance,
+       pr.variance, 3, false, &sc);
+  cell("b. yaw-rate PSD centroid [Hz]", ps.segments, pr.segments, ps.centroid_hz, pr.centroid_hz, 3,
+       false, &sc);
+  cell("c. crank lag b2 (a_t-1)", cs_sim.lag.n, cs_real.lag.n, cs_sim.lag.b2, cs_real.lag.b2, 3,
+       true, &sc);
+  cell("c. crank lag b0 [Hz]", cs_sim.lag.n, cs_real.lag.n, cs_sim.lag.b0, cs_real.lag.b0, 3, false,
+       &sc);
+  cell("c. crank lag b1 (a_t)", cs_sim.lag.n, cs_real.lag.n, cs_sim.lag.b1, cs_real.lag.b1, 3,
+       false, &sc);
+  cell("c. crank lag b3 (a_t-2)", cs_sim.lag.n, cs_real.lag.n, cs_sim.lag.b3, cs_real.lag.b3, 3,
+       false, &sc);
+  cell("d. mean yaw rate, abs(L-R) of a_t < 0.5 Hz [rad/s]", cs_sim.drift.n, cs_real.drift.n,
+       cs_sim.drift.mean, cs_real.drift.mean, 3, true, &sc);
+  cell("e. speed per Hz c1 [m/s per Hz]", cs_sim.speed.n, cs_real.speed.n, cs_sim.speed.slope,
+       cs_real.speed.slope, 4, true, &sc);
+  cell("e. intercept c0 [m/s]", cs_sim.speed.n, cs_real.speed.n, cs_sim.speed.intercept,
+       cs_real.speed.intercept, 3, false, &sc);
+  std::string freqs;
+  for (std::size_t k = 1; k < ps.frequency.size(); ++k)
+    freqs += (k > 1 ? " " : "") + unum(ps.frequency[k], 3);
+  std::printf("\nyaw-rate PSD [(rad/s)^2/Hz] at %s Hz:\n", freqs.c_str());
+  std::printf("  sim:  %s\n  real: %s\n", psd_line(ps).c_str(), psd_line(pr).c_str());
+  std::printf("\nNEW scored cells within 1.5x (%s): %d of %d\n", terrain.c_str(), sc.ok,
+              sc.ok + sc.out);
+  total->ok += sc.ok;
+  total->out += sc.out;
+}
+
 bool apply_setting(rs::SimConfig* c, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos)
@@ -624,9 +779,19 @@ int main(int argc, char** argv) {
   std::string which = "all";
   rs::SimConfig cfg;
   bool do_sweep = false;
+  std::string cells = "all";
+  std::string lab_dir = std::string(ROACHLAB_SHARED_DIR_DEFAULT) + "/data/velociroach-lab";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--rollouts" && i + 1 < argc) {
+    if (a == "--cells" && i + 1 < argc) {
+      cells = argv[++i];
+      if (cells != "old" && cells != "new" && cells != "all") {
+        std::fprintf(stderr, "--cells must be old, new or all\n");
+        return 2;
+      }
+    } else if (a == "--lab" && i + 1 < argc) {
+      lab_dir = argv[++i];
+    } else if (a == "--rollouts" && i + 1 < argc) {
       rollouts = std::atoi(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
@@ -642,15 +807,22 @@ int main(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all] [--sweep]"
-          " [--set key=value ...]\n"
-          "Runs the paper's random policy in roachlab_sim and prints the simulated figures beside\n"
-          "the real ones of STATS.md (ratio sim/real); --sweep prints steady-state speed per held\n"
-          "setpoint. --set overrides a model parameter (e.g. gravel_mu=0.5, turf_tc=0.08).\n");
+          " [--cells old|new|all] [--lab DIR] [--set key=value ...]\n"
+          "Old cells: runs the paper's random policy in roachlab_sim and prints the simulated\n"
+          "figures beside the real ones of STATS.md (ratio sim/real).\n"
+          "New cells (issue 16): replays N of the real rollouts' command sequences per terrain\n"
+          "and computes roll/pitch sd per command bin, the yaw-rate spectrum peak, crank lag b2,\n"
+          "straight-command yaw drift and speed per Hz with the same code on the simulated\n"
+          "rollouts and on the real logs in DIR (default %s).\n"
+          "--cells picks the old, new or all (default) cells; --sweep prints steady-state speed\n"
+          "per held setpoint instead. --set overrides a model parameter (e.g. gravel_mu=0.5,\n"
+          "turf_tc=0.08).\n",
+          lab_dir.c_str());
       return 0;
     } else {
       std::fprintf(stderr,
                    "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all]"
-                   " [--sweep] [--set key=value]\n");
+                   " [--sweep] [--cells old|new|all] [--lab DIR] [--set key=value]\n");
       return 2;
     }
   }
@@ -673,10 +845,30 @@ int main(int argc, char** argv) {
       sweep(t, cfg, seed);
     return 0;
   }
-  Score total;
-  for (rs::Terrain t : terrains) {
-    report(t, run_terrain(t, cfg, rollouts, seed), &total);
+  if (cells != "new") {
+    Score total;
+    for (rs::Terrain t : terrains) {
+      report(t, run_terrain(t, cfg, rollouts, seed), &total);
+    }
+    std::printf("\nTOTAL scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
   }
-  std::printf("\nTOTAL scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
+  if (cells != "old") {
+    LabLogs lab;
+    try {
+      lab.rows = rd::import_lab_logs(lab_dir);
+      lab.commands = rd::read_lab_commands(lab_dir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sim_calibrate: cannot read the real lab logs: %s\n", e.what());
+      return 1;
+    }
+    std::printf(
+        "\n## NEW cells (issue 16): the same code on replayed simulated rollouts and on"
+        " the real logs (%s)\n",
+        lab_dir.c_str());
+    Score total;
+    for (rs::Terrain t : terrains)
+      report_new_cells(t, cfg, lab, rollouts, seed, &total);
+    std::printf("\nTOTAL NEW scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
+  }
   return 0;
 }

@@ -108,7 +108,8 @@ TEST(DataCalibration, WelchPsdOfASinusoidAtABinFrequency) {
   EXPECT_NEAR(s.psd[3], s.peak_power / 4, 1e-9);  // Hann leakage: half amplitude next door
   EXPECT_NEAR(s.psd[5], s.peak_power / 4, 1e-9);
   EXPECT_NEAR(s.psd[7], 0.0, 1e-9);
-  EXPECT_NEAR(s.variance, 0.5, 1e-9);  // the sinusoid's power A^2 / 2
+  EXPECT_NEAR(s.variance, 0.5, 1e-9);      // the sinusoid's power A^2 / 2
+  EXPECT_NEAR(s.centroid_hz, 1.25, 1e-9);  // symmetric leakage
   EXPECT_THROW(data::welch_psd({x}, fs, 31, 8), std::invalid_argument);
   // Too short for one segment: no figure.
   EXPECT_TRUE(std::isnan(data::welch_psd({std::vector<double>(10, 1.0)}, fs, 32, 8).peak_hz));

@@ -76,6 +76,9 @@ struct YawSpectrum {
   double peak_hz = kCalibrationNaN;
   double peak_power = kCalibrationNaN;  // PSD at the peak [(rad/s)^2 / Hz]
   double variance = kCalibrationNaN;    // sum of the PSD x bin width [(rad/s)^2]
+  // Power-weighted mean frequency of the bins above 0 Hz, sum f P / sum P [Hz]: where the power
+  // sits even when the spectrum is too flat for its peak to mean much.
+  double centroid_hz = kCalibrationNaN;
 };
 YawSpectrum yaw_rate_spectrum(const std::vector<CalibrationStep>& steps, double sample_rate,
                               int segment, int hop);
