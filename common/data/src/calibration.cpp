@@ -261,7 +261,7 @@ LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
 
 MeanFigure straight_yaw_drift(const std::vector<CalibrationStep>& steps, double threshold) {
   MeanFigure out;
-  double sum = 0;
+  double sum = 0, sum2 = 0;
   for (std::size_t i = 0; i + 1 < steps.size(); ++i) {
     const CalibrationStep& a = steps[i];
     const CalibrationStep& r = steps[i + 1];
@@ -269,10 +269,14 @@ MeanFigure straight_yaw_drift(const std::vector<CalibrationStep>& steps, double 
         !(std::abs(a.cmd_left - a.cmd_right) < threshold))
       continue;
     sum += r.yaw_rate;
+    sum2 += r.yaw_rate * r.yaw_rate;
     ++out.n;
   }
+  const auto n = static_cast<double>(out.n);
   if (out.n > 0)
-    out.mean = sum / static_cast<double>(out.n);
+    out.mean = sum / n;
+  if (out.n > 1)
+    out.standard_error = std::sqrt(std::max(0.0, (sum2 - n * out.mean * out.mean) / (n - 1)) / n);
   return out;
 }
 

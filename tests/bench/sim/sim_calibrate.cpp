@@ -647,6 +647,8 @@ void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& l
        false, &sc);
   cell("d. mean yaw rate, abs(L-R) of a_t < 0.5 Hz [rad/s]", cs_sim.drift.n, cs_real.drift.n,
        cs_sim.drift.mean, cs_real.drift.mean, 3, true, &sc);
+  cell("d. its standard error [rad/s]", cs_sim.drift.n, cs_real.drift.n,
+       cs_sim.drift.standard_error, cs_real.drift.standard_error, 3, false, &sc);
   cell("e. speed per Hz c1 [m/s per Hz]", cs_sim.speed.n, cs_real.speed.n, cs_sim.speed.slope,
        cs_real.speed.slope, 4, true, &sc);
   cell("e. intercept c0 [m/s]", cs_sim.speed.n, cs_real.speed.n, cs_sim.speed.intercept,

@@ -231,6 +231,7 @@ TEST(DataCalibration, SpeedSlopeAndStraightDrift) {
   const data::MeanFigure d = data::straight_yaw_drift(steps, 0.5);
   EXPECT_GE(d.n, 5u * 12u);  // every 4th command at least (k = 0, 4, ..., 48 of 0..48)
   EXPECT_NEAR(d.mean, 0.25, 1e-12);
+  EXPECT_NEAR(d.standard_error, 0.0, 1e-6);  // every straight step drifts the same
 }
 
 TEST(DataCalibration, OscillationIsTheRmsAboutTheRolloutMeanPerCommandBin) {

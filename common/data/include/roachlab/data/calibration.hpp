@@ -99,6 +99,7 @@ LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps);
 struct MeanFigure {
   std::size_t n = 0;
   double mean = kCalibrationNaN;
+  double standard_error = kCalibrationNaN;  // sample sd / sqrt(n)
 };
 MeanFigure straight_yaw_drift(const std::vector<CalibrationStep>& steps, double threshold);
 
