@@ -12,7 +12,8 @@ add_library(roachlab_data STATIC
   src/json.cpp
   src/lab_import.cpp
   src/model_kinds.cpp
-  src/training_data.cpp)
+  src/training_data.cpp
+  src/transfer.cpp)
 add_library(roachlab::data ALIAS roachlab_data)
 target_include_directories(roachlab_data PUBLIC include PRIVATE src)
 target_link_libraries(roachlab_data

@@ -27,6 +27,7 @@
 #include "roachlab/data/calibration.hpp"
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/transfer.hpp"
 #include "roachlab/sim/simulator.hpp"
 
 namespace rs = roachlab::sim;
@@ -664,6 +665,119 @@ void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& l
   total->out += sc.out;
 }
 
+// ---- cell f: cross-terrain transfer, same code on the real logs and on the twin ---------------
+std::string session_of_name(const std::string& name) {
+  return name.substr(0, name.find('/'));
+}
+
+void print_transfer_matrix(const char* what, const rd::TransferResult& t,
+                           const std::vector<rs::Terrain>& terrains) {
+  std::printf("\n%s: k = 5 position RMSE [m], row = trained on, column = evaluated on\n\n| |",
+              what);
+  for (rs::Terrain b : terrains)
+    std::printf(" %s |", rs::terrain_name(b));
+  std::printf("\n|---|");
+  for (std::size_t b = 0; b < terrains.size(); ++b)
+    std::printf("---|");
+  std::printf("\n");
+  for (std::size_t a = 0; a < terrains.size(); ++a) {
+    std::printf("| %s (%zu train / %zu test rollouts, %zu / %zu sessions) |",
+                rs::terrain_name(terrains[a]), t.train_rollouts[a], t.test_rollouts[a],
+                t.train_sessions[a], t.test_sessions[a]);
+    for (std::size_t b = 0; b < terrains.size(); ++b)
+      std::printf(" %.4f |", t.error[a][b]);
+    std::printf("\n");
+  }
+}
+
+void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimConfig& base,
+                     const LabLogs& lab, std::uint64_t seed, int epochs, Score* total) {
+  std::vector<std::int32_t> labels;
+  for (rs::Terrain t : terrains)
+    labels.push_back(static_cast<std::int32_t>(t));
+  // Real: the matched groups' imported rows.
+  std::vector<std::int32_t> ids;
+  for (const auto& [id, name] : lab.rows.info.rollout_names)
+    for (rs::Terrain t : terrains)
+      if (in_group(name, rs::terrain_name(t), group_for(t)))
+        ids.push_back(id);
+  const rd::Dataset real = rd::select_rollouts(lab.rows, ids);
+  // Twin: every command sequence of the matched groups replayed once; each simulated rollout
+  // belongs to the session of the sequence it replays. Steps 0-1 dropped as the importer does.
+  std::map<std::int32_t, std::string> sim_session;
+  rd::Dataset sim;
+  for (rs::Terrain t : terrains) {
+    rd::CollectionSettings cs;
+    cs.sim = base;
+    cs.sim.arena.cells = {t};
+    cs.sim.arena.nx = cs.sim.arena.ny = 1;
+    cs.steps = 50;
+    cs.seed = seed;
+    cs.threads = 1;
+    cs.first_rollout_id = 100000 * (static_cast<std::int32_t>(t) + 1);
+    for (const auto& c : lab.commands) {
+      if (!in_group(c.name, rs::terrain_name(t), group_for(t)))
+        continue;
+      sim_session[cs.first_rollout_id + static_cast<std::int32_t>(cs.replay.size())] =
+          session_of_name(c.name);
+      cs.replay.push_back(c.actions);
+    }
+    cs.rollouts = cs.replay.size();
+    const rd::Dataset d = rd::collect(cs);
+    for (std::size_t i = 0; i < d.size(); ++i)
+      if (d.step[i] >= 2)
+        sim.add_row(d.t[i], d.rollout[i], d.step[i], static_cast<std::int32_t>(t), d.states[i],
+                    d.actions[i]);
+  }
+  rd::TransferSettings ts;
+  ts.epochs = epochs;
+  ts.seed = seed;
+  std::fprintf(stderr, "transfer: training %zu plain models per side, %d epochs...\n",
+               terrains.size(), epochs);
+  const rd::TransferResult tr_real = rd::transfer_ratios(
+      real, labels,
+      [&](std::int32_t id) { return session_of_name(lab.rows.info.rollout_names.at(id)); }, ts);
+  const rd::TransferResult tr_sim = rd::transfer_ratios(
+      sim, labels, [&](std::int32_t id) { return sim_session.at(id); }, ts);
+
+  std::printf(
+      "\n## NEW cell f: cross-terrain transfer ratio (plain %dx%d model, %d epochs, sessions "
+      "split 80/20, seed %llu)\n",
+      ts.hidden[0], ts.hidden.size() > 1 ? ts.hidden[1] : 0, ts.epochs,
+      static_cast<unsigned long long>(seed));
+  print_transfer_matrix("real", tr_real, terrains);
+  print_transfer_matrix("sim", tr_sim, terrains);
+  std::printf(
+      "\nratio = error(trained on A, on B) / error(trained on B, on B)\n\n"
+      "| trained on A | evaluated on B | sim ratio | real ratio | sim / real | pass (within 1.5x)"
+      " | real >= 1.2: sim >= 1.2 |\n|---|---|---|---|---|---|---|\n");
+  Score sc;
+  int above_ok = 0, above_n = 0;
+  for (std::size_t a = 0; a < terrains.size(); ++a) {
+    for (std::size_t b = 0; b < terrains.size(); ++b) {
+      if (a == b)
+        continue;
+      const double rs_ = tr_sim.ratio[a][b], rr = tr_real.ratio[a][b];
+      const double q = rs_ / rr;
+      const bool ok = q >= 1.0 / 1.5 && q <= 1.5;
+      (ok ? sc.ok : sc.out)++;
+      std::string above;
+      if (rr >= 1.2) {
+        ++above_n;
+        above_ok += rs_ >= 1.2 ? 1 : 0;
+        above = rs_ >= 1.2 ? "yes" : "**NO**";
+      }
+      std::printf("| %s | %s | %.2f | %.2f | %.2f | %s | %s |\n", rs::terrain_name(terrains[a]),
+                  rs::terrain_name(terrains[b]), rs_, rr, q, ok ? "pass" : "**FAIL**",
+                  above.c_str());
+    }
+  }
+  std::printf("\ntransfer cells within 1.5x: %d of %d; sim >= 1.2 where real >= 1.2: %d of %d\n",
+              sc.ok, sc.ok + sc.out, above_ok, above_n);
+  total->ok += sc.ok;
+  total->out += sc.out;
+}
+
 bool apply_setting(rs::SimConfig* c, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos)
@@ -782,6 +896,8 @@ int main(int argc, char** argv) {
   rs::SimConfig cfg;
   bool do_sweep = false;
   std::string cells = "all";
+  bool do_transfer = false;
+  int transfer_epochs = 20;
   std::string lab_dir = std::string(ROACHLAB_SHARED_DIR_DEFAULT) + "/data/velociroach-lab";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -793,6 +909,10 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--lab" && i + 1 < argc) {
       lab_dir = argv[++i];
+    } else if (a == "--transfer") {
+      do_transfer = true;
+    } else if (a == "--transfer-epochs" && i + 1 < argc) {
+      transfer_epochs = std::atoi(argv[++i]);
     } else if (a == "--rollouts" && i + 1 < argc) {
       rollouts = std::atoi(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
@@ -809,13 +929,20 @@ int main(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all] [--sweep]"
-          " [--cells old|new|all] [--lab DIR] [--set key=value ...]\n"
+          " [--cells old|new|all] [--lab DIR] [--transfer [--transfer-epochs E]]"
+          " [--set key=value ...]\n"
           "Old cells: runs the paper's random policy in roachlab_sim and prints the simulated\n"
           "figures beside the real ones of STATS.md (ratio sim/real).\n"
           "New cells (issue 16): replays N of the real rollouts' command sequences per terrain\n"
           "and computes roll/pitch sd per command bin, the yaw-rate spectrum peak, crank lag b2,\n"
           "straight-command yaw drift and speed per Hz with the same code on the simulated\n"
           "rollouts and on the real logs in DIR (default %s).\n"
+          "--transfer adds new cell f (part of the new cells): one plain 500x500 model per\n"
+          "terrain trained E epochs (default 20) on 80%% of the recording sessions, k = 5 "
+          "position\n"
+          "error ratios for every ordered terrain pair, on the real logs and on the twin "
+          "replaying\n"
+          "every real command sequence once (minutes: 2 x 4 models are trained).\n"
           "--cells picks the old, new or all (default) cells; --sweep prints steady-state speed\n"
           "per held setpoint instead. --set overrides a model parameter (e.g. gravel_mu=0.5,\n"
           "turf_tc=0.08).\n",
@@ -824,7 +951,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all]"
-                   " [--sweep] [--cells old|new|all] [--lab DIR] [--set key=value]\n");
+                   " [--sweep] [--cells old|new|all] [--lab DIR] [--transfer]"
+                   " [--transfer-epochs E] [--set key=value]\n");
       return 2;
     }
   }
@@ -870,6 +998,13 @@ int main(int argc, char** argv) {
     Score total;
     for (rs::Terrain t : terrains)
       report_new_cells(t, cfg, lab, rollouts, seed, &total);
+    if (do_transfer) {
+      if (terrains.size() < 2) {
+        std::fprintf(stderr, "--transfer needs at least two terrains (--terrain all)\n");
+        return 2;
+      }
+      report_transfer(terrains, cfg, lab, seed, transfer_epochs, &total);
+    }
     std::printf("\nTOTAL NEW scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
   }
   return 0;

@@ -17,3 +17,4 @@ roachlab_add_gtest(data_evaluation_test SOURCES test_evaluation.cpp LIBS roachla
                    LABELS unit)
 roachlab_add_gtest(data_calibration_test SOURCES test_calibration.cpp LIBS roachlab_data
                    LABELS unit)
+roachlab_add_gtest(data_transfer_test SOURCES test_transfer.cpp LIBS roachlab_data LABELS unit)

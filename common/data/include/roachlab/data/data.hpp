@@ -7,3 +7,4 @@
 #include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/lab_import.hpp"
 #include "roachlab/data/training_data.hpp"
+#include "roachlab/data/transfer.hpp"
