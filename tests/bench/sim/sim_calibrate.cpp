@@ -355,7 +355,36 @@ std::string unum(double v, int prec = 3) {
 }
 struct Score {
   int ok = 0, out = 0;
+  int gaps = 0;  // new cells out of tolerance that are known gaps (kKnownGaps), not counted in out
 };
+
+// New cells the twin does not meet yet (docs/simulator.md, "New calibration cells"; issue 16's
+// physics work): terrain and the start of the metric's name. They are printed as known gaps and
+// do not fail --check; every other scored cell does. Remove an entry once the twin meets it.
+struct KnownGap {
+  const char* terrain;  // nullptr: every terrain
+  const char* metric_prefix;
+};
+constexpr KnownGap kKnownGaps[] = {
+    {"turf", "a. pitch sd"},
+    {nullptr, "b. yaw-rate PSD peak frequency"},
+    {"gravel", "b. yaw-rate PSD at the peak"},
+    {"turf", "b. yaw-rate PSD at the peak"},
+    {"carpet", "c. crank lag b2"},
+    {"styrofoam", "c. crank lag b2"},
+    {"gravel", "c. crank lag b2"},
+    {nullptr, "d. mean yaw rate"},
+};
+std::string g_cell_terrain;  // terrain of the new-cells table being printed
+
+bool known_gap(const std::string& terrain, const char* metric) {
+  for (const KnownGap& g : kKnownGaps) {
+    if ((g.terrain == nullptr || terrain == g.terrain) &&
+        std::strncmp(metric, g.metric_prefix, std::strlen(g.metric_prefix)) == 0)
+      return true;
+  }
+  return false;
+}
 std::string ratio(double sim, double real, Score* sc) {
   if (std::isnan(sim) || std::isnan(real) || std::abs(real) < 1e-9)
     return "";
@@ -547,8 +576,9 @@ void cell(const char* metric, std::size_t n_sim, std::size_t n_real, double sim,
     r = buf;
     if (scored) {
       const bool ok = q >= 1.0 / 1.5 && q <= 1.5;
-      pass = ok ? "pass" : "**FAIL**";
-      (ok ? sc->ok : sc->out)++;
+      const bool gap = !ok && known_gap(g_cell_terrain, metric);
+      pass = ok ? "pass" : gap ? "**FAIL** (known gap)" : "**FAIL**";
+      (ok ? sc->ok : gap ? sc->gaps : sc->out)++;
     }
   } else if (scored) {
     pass = "**FAIL** (no value)";
@@ -573,6 +603,7 @@ std::string psd_line(const rd::YawSpectrum& s) {
 void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& lab, int rollouts,
                       std::uint64_t seed, Score* total) {
   const std::string terrain = rs::terrain_name(t);
+  g_cell_terrain = terrain;
   const rd::LabGroup g = group_for(t);
   // Real side: the group's imported rows.
   std::vector<std::int32_t> ids;
@@ -659,10 +690,11 @@ void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& l
     freqs += (k > 1 ? " " : "") + unum(ps.frequency[k], 3);
   std::printf("\nyaw-rate PSD [(rad/s)^2/Hz] at %s Hz:\n", freqs.c_str());
   std::printf("  sim:  %s\n  real: %s\n", psd_line(ps).c_str(), psd_line(pr).c_str());
-  std::printf("\nNEW scored cells within 1.5x (%s): %d of %d\n", terrain.c_str(), sc.ok,
-              sc.ok + sc.out);
+  std::printf("\nNEW scored cells within 1.5x (%s): %d of %d (%d of them known gaps)\n",
+              terrain.c_str(), sc.ok, sc.ok + sc.out + sc.gaps, sc.gaps);
   total->ok += sc.ok;
   total->out += sc.out;
+  total->gaps += sc.gaps;
 }
 
 // ---- cell f: cross-terrain transfer, same code on the real logs and on the twin ---------------
@@ -897,6 +929,7 @@ int main(int argc, char** argv) {
   bool do_sweep = false;
   std::string cells = "all";
   bool do_transfer = false;
+  bool check = false;
   int transfer_epochs = 20;
   std::string lab_dir = std::string(ROACHLAB_SHARED_DIR_DEFAULT) + "/data/velociroach-lab";
   for (int i = 1; i < argc; ++i) {
@@ -911,6 +944,8 @@ int main(int argc, char** argv) {
       lab_dir = argv[++i];
     } else if (a == "--transfer") {
       do_transfer = true;
+    } else if (a == "--check") {
+      check = true;
     } else if (a == "--transfer-epochs" && i + 1 < argc) {
       transfer_epochs = std::atoi(argv[++i]);
     } else if (a == "--rollouts" && i + 1 < argc) {
@@ -929,7 +964,7 @@ int main(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all] [--sweep]"
-          " [--cells old|new|all] [--lab DIR] [--transfer [--transfer-epochs E]]"
+          " [--cells old|new|all] [--lab DIR] [--transfer [--transfer-epochs E]] [--check]"
           " [--set key=value ...]\n"
           "Old cells: runs the paper's random policy in roachlab_sim and prints the simulated\n"
           "figures beside the real ones of STATS.md (ratio sim/real).\n"
@@ -943,6 +978,8 @@ int main(int argc, char** argv) {
           "error ratios for every ordered terrain pair, on the real logs and on the twin "
           "replaying\n"
           "every real command sequence once (minutes: 2 x 4 models are trained).\n"
+          "--check: exit 1 if a scored cell is out of tolerance, except the new cells listed as\n"
+          "known gaps (kKnownGaps, docs/simulator.md); the calibration smoke in ctest runs it.\n"
           "--cells picks the old, new or all (default) cells; --sweep prints steady-state speed\n"
           "per held setpoint instead. --set overrides a model parameter (e.g. gravel_mu=0.5,\n"
           "turf_tc=0.08).\n",
@@ -952,7 +989,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all]"
                    " [--sweep] [--cells old|new|all] [--lab DIR] [--transfer]"
-                   " [--transfer-epochs E] [--set key=value]\n");
+                   " [--transfer-epochs E] [--check] [--set key=value]\n");
       return 2;
     }
   }
@@ -975,12 +1012,14 @@ int main(int argc, char** argv) {
       sweep(t, cfg, seed);
     return 0;
   }
+  int failed_cells = 0;
   if (cells != "new") {
     Score total;
     for (rs::Terrain t : terrains) {
       report(t, run_terrain(t, cfg, rollouts, seed), &total);
     }
     std::printf("\nTOTAL scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
+    failed_cells += total.out;
   }
   if (cells != "old") {
     LabLogs lab;
@@ -1005,7 +1044,16 @@ int main(int argc, char** argv) {
       }
       report_transfer(terrains, cfg, lab, seed, transfer_epochs, &total);
     }
-    std::printf("\nTOTAL NEW scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
+    std::printf("\nTOTAL NEW scored cells within 1.5x: %d of %d (%d of them known gaps)\n",
+                total.ok, total.ok + total.out + total.gaps, total.gaps);
+    failed_cells += total.out;
   }
+  if (check && failed_cells > 0) {
+    std::printf("\nCHECK FAILED: %d scored cell(s) out of tolerance (not known gaps)\n",
+                failed_cells);
+    return 1;
+  }
+  if (check)
+    std::printf("\nCHECK PASSED: every scored cell within tolerance or a known gap\n");
   return 0;
 }
