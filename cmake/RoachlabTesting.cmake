@@ -4,8 +4,11 @@
 #   system       real service binaries against the simulator       (ctest -L system)
 #   interop      other DDS vendors reading our topics              (ctest -L interop)
 #   fuzz-smoke   short libFuzzer runs                               (ctest -L fuzz-smoke)
-# Long suites (soak, full fuzz, experiments) carry the label "long" and are excluded from the
-# default test command (deploy/run-tests.sh runs ctest -LE long).
+#   calibration  the twin's scored cells against the real robot       (ctest -L calibration)
+#   long         the 60 s MPC soak over DDS                           (ctest -L long)
+#   multihost    three hosts as network namespaces                    (ctest -L multihost)
+#   parity       lockstep vs DDS, ~8 min                              (ctest -L parity)
+# deploy/run-tests.sh (CI) runs every label but parity, in stages; docs in README.md "Tests".
 
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -1,24 +1,116 @@
 #!/usr/bin/env bash
-# Sets up (deploy/setup.sh: Debian packages + build) and runs the test suite with ctest.
-# Long suites are left out: label "long" (60 s soak, lockstep-vs-DDS parity) and "multihost"
-# (three hosts as network namespaces, ~2 min); run them with
-#   ctest --test-dir build -L long        ctest --test-dir build -L multihost
-# The full evaluation suite is deploy/run-experiments.sh (its smoke run, label "experiments", is in).
-# usage: deploy/run-tests.sh [setup.sh options...]
+# Sets up (deploy/setup.sh: Debian packages + build) and runs every test stage CI runs, printing
+# each stage's time:
+#   build       deploy/setup.sh into build/
+#   unit        ctest -L unit, in parallel
+#   default     integration, interop, system, calibration, tshark and the experiments smoke,
+#               serially (DDS deadlines and processes are timing-sensitive)
+#   long        the 60 s MPC soak over DDS (label long) and the
+#               three-host network-namespace test (label multihost)
+#   fuzz        the libFuzzer targets built with clang in build-fuzz/, a fixed-count smoke each
+#               from the seed corpora and the real NatNet captures (label fuzz-smoke)
+#   sanitize    an AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, its unit
+#               and integration tiers
+# Not run: the lockstep-vs-DDS parity suite (~8 min: ctest --test-dir build -L parity) and the
+# full evaluation suite (deploy/run-experiments.sh).
+#
+# usage: deploy/run-tests.sh [--stages LIST] [setup.sh options...]
+#   --stages LIST  comma-separated subset, e.g. --stages build,unit,default (default: all)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
-"$here/setup.sh" "$@"
+
+stages=build,unit,default,long,fuzz,sanitize
+setup_args=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --stages) stages=$2; shift ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    *) setup_args+=("$1") ;;
+  esac
+  shift
+done
+for s in ${stages//,/ }; do
+  case "$s" in
+    build|unit|default|long|fuzz|sanitize) ;;
+    *) echo "run-tests.sh: unknown stage '$s' (build, unit, default, long, fuzz, sanitize)" >&2
+       exit 2 ;;
+  esac
+done
+want() { [[ ",$stages," == *",$1,"* ]]; }
 
 build_dir="$root/build"
-for arg in "$@"; do [ "$arg" = --sanitize ] && build_dir="$root/build-asan"; done
 prev=""
-for arg in "$@"; do [ "$prev" = --build-dir ] && build_dir=$arg; prev=$arg; done
+for arg in "${setup_args[@]+"${setup_args[@]}"}"; do
+  [ "$arg" = --sanitize ] && build_dir="$root/build-asan"
+  [ "$prev" = --build-dir ] && build_dir=$arg
+  prev=$arg
+done
 
 # Every DDS participant a test starts stays on loopback / shared memory: no test traffic reaches a
 # real network interface, whatever a test forgets to pass.
 export ROACHLAB_TRANSPORT=loopback
 
-# Pure library tests in parallel; everything timing-sensitive (DDS deadlines, processes) serially.
-ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j "$(nproc)" -L unit -LE long
-ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -LE "unit|long|multihost"
+timings=()
+started=$SECONDS
+stage() {  # stage <name> <command...>: runs it, records its time, stops at the first failure
+  local name=$1 t0=$SECONDS rc=0
+  shift
+  echo "==== stage $name"
+  "$@" || rc=$?
+  local dt=$((SECONDS - t0))
+  timings+=("$(printf '%-9s %4d s  %s' "$name" "$dt" "$([ $rc -eq 0 ] && echo ok || echo FAILED)")")
+  if [ $rc -ne 0 ]; then
+    print_timings
+    echo "run-tests.sh: stage $name failed (exit $rc)" >&2
+    exit "$rc"
+  fi
+}
+print_timings() {
+  echo "==== stage times"
+  printf '  %s\n' "${timings[@]}"
+  echo "  total     $((SECONDS - started)) s"
+}
+
+ctest_() { ctest --output-on-failure --no-tests=error "$@"; }
+jobs=$(nproc)
+
+if want build; then
+  stage build "$here/setup.sh" "${setup_args[@]+"${setup_args[@]}"}"
+fi
+if want unit; then
+  stage unit ctest_ --test-dir "$build_dir" -j "$jobs" -L unit -LE long
+fi
+if want default; then
+  stage default ctest_ --test-dir "$build_dir" -LE "unit|long|multihost|parity"
+fi
+if want long; then
+  stage long ctest_ --test-dir "$build_dir" -L "long|multihost" -LE parity
+fi
+if want fuzz; then
+  fuzz_stage() {
+    local dir="$root/build-fuzz"
+    mkdir -p "$dir"
+    CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DROACHLAB_BUILD_FUZZERS=ON -DROACHLAB_BUILD_BENCHMARKS=OFF \
+      $(command -v ccache >/dev/null && echo -DCMAKE_C_COMPILER_LAUNCHER=ccache \
+        -DCMAKE_CXX_COMPILER_LAUNCHER=ccache) >"$dir/configure.log" 2>&1 ||
+      { cat "$dir/configure.log" >&2; return 1; }
+    cmake --build "$dir" -j "$jobs" --target fuzz_xbee_deframer fuzz_robot_payload fuzz_natnet
+    ctest_ --test-dir "$dir" -j "$jobs" -L fuzz-smoke
+  }
+  stage fuzz fuzz_stage
+fi
+if want sanitize; then
+  sanitize_stage() {
+    "$here/setup.sh" --sanitize --no-install
+    # Leaks are reported at exit; UB stops the test at the first report.
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ctest_ --test-dir "$root/build-asan" -j "$jobs" -L unit -LE long &&
+      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        ctest_ --test-dir "$root/build-asan" -L integration
+  }
+  stage sanitize sanitize_stage
+fi
+print_timings

@@ -58,9 +58,10 @@ add_test(NAME system.mocap_multicast_in_a_network_namespace
 set_tests_properties(system.mocap_multicast_in_a_network_namespace PROPERTIES
   LABELS "system" TIMEOUT 60)
 
-# The same MPC in lockstep and over DDS: cost within 20% on the straight and left paths (~3 min).
+# The same MPC in lockstep and over DDS: cost within 20% on the straight and left paths (~8 min,
+# label parity: outside deploy/run-tests.sh; ctest --test-dir build -L parity).
 roachlab_system_test(planner_parity_test SOURCE planner_parity_test.cpp LIBS roachlab_data
-  LABEL long TIMEOUT 900
+  LABEL parity TIMEOUT 900
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH)
 
 # Multi-host: three lab hosts as network namespaces, started with deploy/lab (label multihost,
