@@ -44,7 +44,7 @@ roachlab_system_test(planner_mpc_test SOURCE planner_mpc_test.cpp
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)
 roachlab_system_test(gateway_reconnect_test SOURCE gateway_reconnect_test.cpp LIBS roachlab_twin
-  BINARIES radio_gateway=RADIO_GATEWAY_PATH roachlab=ROACHLAB_PATH)
+  BINARIES radio_gateway=RADIO_GATEWAY_PATH)
 roachlab_system_test(recorder_test SOURCE recorder_test.cpp LIBS roachlab_data
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)
