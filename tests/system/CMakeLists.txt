@@ -81,13 +81,13 @@ roachlab_system_test(monitor_test SOURCE monitor_test.cpp LIBS roachlab_data
 target_include_directories(monitor_test PRIVATE ${PROJECT_SOURCE_DIR}/common/data/src)
 
 # tshark's RTPS dissector on a loopback capture lists the same topics as `roachlab monitor`
-# (own label; exit 77 = skipped where tshark is not installed).
+# (own label; fails where tshark is not installed: deploy/packages.txt installs it).
 add_test(NAME system.monitor_topics_seen_by_tshark
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/monitor_tshark_test.sh" $<TARGET_FILE:sim>
           $<TARGET_FILE:radio_gateway> $<TARGET_FILE:mocap> $<TARGET_FILE:planner>
           $<TARGET_FILE:roachlab> "${ROACHLAB_QOS_FILE}")
 set_tests_properties(system.monitor_topics_seen_by_tshark PROPERTIES
-  LABELS "tshark" TIMEOUT 60 SKIP_RETURN_CODE 77)
+  LABELS "tshark" TIMEOUT 60)
 
 # The monitor through a Fast DDS discovery server (ROS_DISCOVERY_SERVER), in a network namespace.
 add_test(NAME system.monitor_through_a_discovery_server

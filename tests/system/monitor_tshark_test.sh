@@ -2,14 +2,15 @@
 # An independent tool sees the same traffic as `roachlab monitor`: Wireshark's RTPS dissector
 # (tshark) on a capture of the loopback of a private network namespace in which sim,
 # radio_gateway, mocap and the planner run, must list the project's topics and types, and the
-# same topic names as `roachlab monitor topics`. Root needed (network namespace); exit 77
-# (skipped) without tshark.
+# same topic names as `roachlab monitor topics`. Root needed (network namespace). tshark is part
+# of the project's machine (deploy/packages.txt): without it the test fails, it is not skipped.
 # usage: monitor_tshark_test.sh <sim> <radio_gateway> <mocap> <planner> <roachlab> <qos file>
 set -euo pipefail
 sim=$1 gateway=$2 mocap=$3 planner=$4 roachlab=$5 qos=$6
 if ! command -v tshark >/dev/null; then
-  echo "SKIP: tshark is not installed (Debian package tshark)"
-  exit 77
+  echo "FAIL: tshark is not installed; deploy/packages.txt lists it (apt-get install tshark," \
+    "or deploy/setup.sh)"
+  exit 1
 fi
 # shellcheck source=netns_lib.sh
 . "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
