@@ -7,7 +7,8 @@
 // service's default: the default planner (planning::kDefaultPlanner) with its tuned settings,
 // which include the pure-pursuit heading reference (with the paper's heading term single runs
 // vary too much for 20% to be resolvable in a test's time, docs/planner.md). The test prints the
-// ratio's standard error. Label
+// ratio's standard error. A DDS run the planner had to interrupt (stale inputs) is repeated up to
+// twice; the test prints how many runs were repeated and fails if one is still interrupted. Label
 // `long` (~8 min with 16 runs per path):
 //   ctest --test-dir build -L long -R PlannerParity
 // Env: ROACHLAB_PARITY_RUNS, ROACHLAB_PARITY_FIRST_SEED, ROACHLAB_PARITY_DUMP (per-run traces).
@@ -55,7 +56,8 @@ int first_seed() {
   return v ? std::max(1, std::atoi(v)) : 1;
 }
 // A DDS run that the planner had to interrupt (stale pose or telemetry: the machine starved a
-// service) is not the controller's run: it is repeated, at most this many times, and reported.
+// service) is not the controller's run: it is repeated, at most this many times, and reported;
+// the test fails if a run is still interrupted after the last repeat.
 constexpr int kRetries = 2;
 // Env ROACHLAB_PARITY_DUMP=<dir>: per-run CSV traces (lockstep steps, the DDS planner's
 // PlannerStatus per step, the sim's ground truth at 20 Hz) for comparing a run with its twin.
@@ -173,7 +175,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   std::this_thread::sleep_for(2s);
 
   double dds[2] = {0, 0};
-  int retried = 0, still_interrupted = 0;
+  int repeats = 0, runs_repeated = 0, still_interrupted = 0;
   std::uint32_t request = 100;
   for (int c = 0; c < 2; ++c) {
     for (int k = kFirst; k < kFirst + kRuns; ++k) {
@@ -250,12 +252,19 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
         ASSERT_TRUE(have_cost) << kCases[c].name << " run " << k << ": no executed cost";
         if (interrupted == 0)
           break;
-        ++retried;
+        if (attempt == kRetries)
+          break;  // no repeats left: counted below
+        ++repeats;
+        if (attempt == 0)
+          ++runs_repeated;
         std::printf("dds      %-8s seed %d: interrupted for %llu steps (cost %.3f), repeated\n",
                     kCases[c].name, k, static_cast<unsigned long long>(interrupted), cost);
       }
-      if (interrupted > 0)
+      if (interrupted > 0) {
         ++still_interrupted;
+        std::printf("dds      %-8s seed %d: still interrupted for %llu steps after %d repeats\n",
+                    kCases[c].name, k, static_cast<unsigned long long>(interrupted), kRetries);
+      }
       std::printf("dds      %-8s seed %d: cost %.3f\n", kCases[c].name, k, cost);
       dds[c] += cost / kRuns;
       dds_runs[c].push_back(cost);
@@ -265,8 +274,14 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
     p->kill(SIGTERM);
     EXPECT_EQ(p->wait(5s), 0);
   }
-  std::printf("%d DDS runs repeated after an interruption, %d still interrupted\n", retried,
-              still_interrupted);
+  std::printf(
+      "%d of %d DDS runs repeated after an interruption (%d repeats), %d still "
+      "interrupted after %d repeats\n",
+      runs_repeated, 2 * kRuns, repeats, still_interrupted, kRetries);
+  // A run the planner still had to interrupt is not the controller's run: its cost would compare
+  // a starved system with the lockstep twin. The machine is too loaded for this test.
+  EXPECT_EQ(still_interrupted, 0) << "DDS runs still interrupted after " << kRetries
+                                  << " repeats (stale pose or telemetry: services starved)";
   // Standard error of a mean over the runs (sample standard deviation / sqrt(n)).
   auto standard_error = [](const std::vector<double>& v, double mean) {
     if (v.size() < 2)
