@@ -64,6 +64,10 @@ double hz(double counts_per_ms) {
   return counts_per_ms / rs::kCountsPerMsPerHz;
 }
 
+// The calibration tolerance of tests/bench/sim/sim_calibrate.cpp: a simulated figure within 1.5x
+// of the real one (shared/data/velociroach-lab/STATS.md) either way.
+constexpr double kCalibrationTolerance = 1.5;
+
 }  // namespace
 
 TEST(Simulator, WalksForwardAndSpeedRisesWithSetpoint) {
@@ -79,9 +83,13 @@ TEST(Simulator, WalksForwardAndSpeedRisesWithSetpoint) {
     fast += b.speed / 3.0;
   }
   EXPECT_GT(fast, 1.4 * slow);
-  // Real carpet speeds are 0.15-0.4 m/s over this command range.
-  EXPECT_GT(slow, 0.05);
-  EXPECT_LT(fast, 0.8);
+  // Real carpet: 0.182 m/s at 2-3 Hz (STATS section 2, carpet B, the group the twin is matched
+  // to); 0.357 m/s with 8 Hz held (section 3c, carpet A: the only held-command figure). Each
+  // within the calibration tolerance: slow 0.12-0.27, fast 0.24-0.54 m/s (twin: 0.20 / 0.46).
+  EXPECT_GT(slow, 0.182 / kCalibrationTolerance);
+  EXPECT_LT(slow, 0.182 * kCalibrationTolerance);
+  EXPECT_GT(fast, 0.357 / kCalibrationTolerance);
+  EXPECT_LT(fast, 0.357 * kCalibrationTolerance);
   // Standing still when the motors are stopped.
   sim.reset(4);
   sim.advance(1.0);
@@ -171,14 +179,19 @@ TEST(Simulator, PidTracksTheSetpoint) {
   const rs::RobotTelemetry a = sim.telemetry();
   sim.advance(1.0);
   const rs::RobotTelemetry b = sim.telemetry();
-  // Real held 8 Hz on carpet (STATS 3c): 7.3 / 7.7 Hz, i.e. 0.91-0.96 of the setpoint; the
-  // firmware's slow integrator closes the last few percent over seconds.
+  // Real held 8 Hz on carpet (STATS 3c): 7.3 / 7.7 Hz, i.e. 0.91-0.96 of the setpoint, a
+  // shortfall of 0.04-0.09. The calibration tolerance on that shortfall (on the ratio itself
+  // 1.5x would accept 0.6-1.4) gives at most 0.976. The twin falls short by more: 0.85-0.87 over
+  // this second at 6-8 Hz held (0.94 at 4.6 Hz), so the lower bound is the twin's own level less
+  // a margin, 0.80, not the real one (0.87): a known calibration gap of the held PID response.
+  // The random-policy median below does match the real one.
+  const double kHeldMax = 1.0 - 0.036 / kCalibrationTolerance;
   const double rl = (b.posL - a.posL) / 1000.0 / 400.0;
   const double rr = (b.posR - a.posR) / 1000.0 / 300.0;
   EXPECT_GT(rl, 0.80);
-  EXPECT_LT(rl, 1.02);
+  EXPECT_LT(rl, kHeldMax);
   EXPECT_GT(rr, 0.80);
-  EXPECT_LT(rr, 1.02);
+  EXPECT_LT(rr, kHeldMax);
   EXPECT_GT(b.composL - b.posL, 0);  // the reference leads
 
   // The paper's random policy (2-9 Hz, 0.1 s): median measured/commanded in the real range.
@@ -206,8 +219,10 @@ TEST(Simulator, PidTracksTheSetpoint) {
   }
   std::nth_element(ratio.begin(), ratio.begin() + static_cast<long>(ratio.size() / 2), ratio.end());
   const double median = ratio[ratio.size() / 2];
-  EXPECT_GT(median, 0.85);  // real: 0.93-0.95
-  EXPECT_LT(median, 1.03);
+  // Real median measured/commanded 0.93-0.95 (STATS section 4, all groups; carpet B 0.94): a
+  // shortfall of 0.05-0.07, within the calibration tolerance 0.033-0.105, i.e. 0.895-0.967.
+  EXPECT_GT(median, 1.0 - 0.07 * kCalibrationTolerance);
+  EXPECT_LT(median, 1.0 - 0.05 / kCalibrationTolerance);
 }
 
 TEST(Simulator, UnequalSpeedsDriftThePhaseAndRollOscillates) {
@@ -239,7 +254,10 @@ TEST(Simulator, UnequalSpeedsDriftThePhaseAndRollOscillates) {
   double var = 0.0;
   for (double r : roll)
     var += (r - mean) * (r - mean) / static_cast<double>(roll.size());
-  EXPECT_GT(std::sqrt(var), 0.02);  // rad; real roll std is about 0.1
+  // Real carpet roll std 0.115 rad (STATS section 5, carpet B, median over rollouts; p25-p75
+  // 0.107-0.125), within the calibration tolerance: 0.077-0.173 rad (twin: 0.095).
+  EXPECT_GT(std::sqrt(var), 0.115 / kCalibrationTolerance);
+  EXPECT_LT(std::sqrt(var), 0.115 * kCalibrationTolerance);
 }
 
 TEST(Simulator, FixedSeedRepeatsExactly) {
