@@ -160,8 +160,9 @@ TEST(GatewayReconnect, DeviceVanishesAndReturns) {
 
   // Between the return and the first post-reconnection command the legs stay where they are:
   // the 7 rev/s commands 1..N (N = the last one sent before the start-up sequence) and the
-  // 4 rev/s ones before them are not executed. Executing 7 rev/s for even 50 ms would turn the
-  // cranks by ~1 rad and above 10 rad/s; legs at rest settle by far less.
+  // 4 rev/s ones before them are not executed. Legs at rest move ~0.01 rad at under 0.1 rad/s
+  // here; a gateway that kept its last command over the reconnection turned them 4.7 rad at up
+  // to 38 rad/s (the 7 rev/s command until it timed out).
   const auto quiet = truth.between(returned, resumed);
   ASSERT_GT(quiet.size(), 1000u) << "too little ground truth from the returned twin";
   double travel = 0.0, peak = 0.0;
