@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -152,6 +153,8 @@ TEST(GatewayReconnect, DeviceVanishesAndReturns) {
   gateway.kill(SIGTERM);
   EXPECT_EQ(gateway.wait(5s), 0);
   twin->stop();
+  twin.reset();
+  std::filesystem::remove_all(std::filesystem::path(cfg.radio_link).parent_path());
 
   EXPECT_LE(while_gone - before, 3u) << "telemetry while the device was gone";
   EXPECT_GT(after - while_gone, 15u) << "telemetry did not resume after the device returned";
