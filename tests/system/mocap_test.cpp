@@ -1,7 +1,8 @@
 // The mocap binary against the simulator twin's NatNet server (Motive on the wire, unicast on
 // loopback) with 10% of the frames cut short and 5% reporting the body untracked: the service
 // keeps running, publishes every good frame as a RigidBodyPose in the world frame matching the
-// simulated robot, and its counters match what the server injected.
+// simulated robot (named from MODELDEF once its reply is in), and its counters match what the
+// server injected.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
@@ -81,9 +82,17 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   int valid = 0, invalid = 0;
   const std::size_t newest = poses.size() > 20 ? poses.size() - 20 : 0;
   std::size_t index = 0;
+  // The name comes from MODELDEF, which the client requests after SERVERINFO: frames converted
+  // before its reply carry "" (the IDL's "unknown"); from the first named pose on, every one is.
+  bool named = false;
+  int unnamed_first = 0;
   for (const auto& p : poses) {
     EXPECT_EQ(p.body_id(), 3);
-    EXPECT_EQ(p.name(), "roach3");
+    named = named || p.name() == std::string("roach3");
+    if (named)
+      EXPECT_EQ(p.name(), "roach3");
+    else
+      ++unnamed_first;
     if (!p.tracking_valid()) {
       ++invalid;
       ++index;
@@ -103,6 +112,10 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
     EXPECT_NEAR(p.system_latency_s(), 0.0056, 1e-4);
   }
   EXPECT_GT(valid, 250);
+  EXPECT_TRUE(named) << "no pose carried the MODELDEF name";
+  // The MODELDEF round trip on loopback takes milliseconds; allow half a second of 120 Hz frames
+  // for a loaded machine.
+  EXPECT_LE(unnamed_first, 60) << "poses published before the MODELDEF reply named them";
   EXPECT_GT(invalid, 3);
 }
 
