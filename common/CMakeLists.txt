@@ -15,5 +15,6 @@ add_subdirectory(learning)  # roachlab_learning: dynamics models and training
 add_subdirectory(planning)  # roachlab_planning: paths, cost, MPC and baseline controllers
 add_subdirectory(topic_inputs)  # roachlab_topic_inputs: pose / telemetry topics -> loop inputs
 add_subdirectory(data)      # roachlab_data: datasets, import, collection, evaluation
+add_subdirectory(plot)      # roachlab_plot: PNG charts (paths, bars, lines) without imgcodecs
 add_subdirectory(monitor)   # roachlab_monitor: discovery graph, QoS checks, topic statistics, JSON
 add_subdirectory(experiments)  # roachlab_experiments: the paper's evaluation suite and report

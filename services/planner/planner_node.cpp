@@ -11,11 +11,11 @@
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
-#include "roachlab/experiments/plot.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/paths.hpp"
 #include "roachlab/planning/registry.hpp"
+#include "roachlab/plot/plot.hpp"
 
 namespace roachlab::plannersvc {
 
@@ -215,7 +215,7 @@ void PlannerNode::report_executed_cost(const char* why) {
       char title[96];
       std::snprintf(title, sizeof title, "planner %s, %s path: cost %.3f per point (%zu steps)",
                     config_.mode.c_str(), config_.path.c_str(), cost.mean(), executed.size());
-      experiments::plot_paths(loop_.task()->path, {{executed, ""}}, config_.plot_file, title);
+      plot::plot_paths(loop_.task()->path, {{executed, ""}}, config_.plot_file, title);
       log::info("plot: ", config_.plot_file);
     } catch (const std::exception& e) {
       // A plot that cannot be written must not stop the control loop.

@@ -16,7 +16,6 @@
 #include "roachlab/data/lab_import.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
-#include "roachlab/experiments/plot.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/learning/training.hpp"
@@ -25,6 +24,7 @@
 #include "roachlab/planning/mpc.hpp"
 #include "roachlab/planning/registry.hpp"
 #include "roachlab/planning/runner.hpp"
+#include "roachlab/plot/plot.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/sim/terrain.hpp"
 
@@ -389,9 +389,9 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                  r + 1, c, res.steps, res.finished ? "finished" : "not finished",
                  res.steps > 0 ? plan_ms / res.steps : 0.0, plan_max_ms);
              if (r == 0 && !o->plot.empty()) {
-               experiments::plot_paths(task.path, {{res.trajectory, ""}}, o->plot,
-                                       name + " on " + o->terrain + ", " + path_name +
-                                           " path: cost " + std::to_string(c));
+               plot::plot_paths(task.path, {{res.trajectory, ""}}, o->plot,
+                                name + " on " + o->terrain + ", " + path_name + " path: cost " +
+                                    std::to_string(c));
                std::printf("plot: %s\n", o->plot.c_str());
              }
            }

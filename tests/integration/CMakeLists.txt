@@ -27,3 +27,10 @@ roachlab_add_gtest(twin_radio_test SOURCES twin_radio_test.cpp LIBS roachlab_twi
 roachlab_add_gtest(deadline_counter_test SOURCES deadline_counter_test.cpp LIBS roachlab_dds
   LABELS integration TIMEOUT 60)
 target_compile_definitions(deadline_counter_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
+
+# The real-time services (radio gateway, mocap, planner) load at most 40 shared libraries.
+add_test(NAME build.realtime_services_load_few_libraries
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/link_count_check.sh" 40 $<TARGET_FILE:radio_gateway>
+          $<TARGET_FILE:mocap> $<TARGET_FILE:planner>)
+set_tests_properties(build.realtime_services_load_few_libraries PROPERTIES LABELS "integration"
+  TIMEOUT 30)

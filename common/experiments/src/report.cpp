@@ -8,14 +8,20 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "roachlab/experiments/plot.hpp"
 #include "roachlab/experiments/suite.hpp"
+#include "roachlab/plot/plot.hpp"
 
 namespace roachlab::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 using planning::PathKind;
+using plot::BarSeries;
+using plot::LineSeries;
+using plot::PathTrace;
+using plot::plot_grouped_bars;
+using plot::plot_lines;
+using plot::plot_paths;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const sim::Terrain kTerrains[] = {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam,

@@ -7,10 +7,11 @@
 #include <sstream>
 #include <string>
 
-#include "roachlab/experiments/plot.hpp"
 #include "roachlab/experiments/suite.hpp"
+#include "roachlab/plot/plot.hpp"
 
 namespace ex = roachlab::experiments;
+namespace rp = roachlab::plot;
 namespace fs = std::filesystem;
 using roachlab::planning::PathKind;
 using roachlab::sim::Terrain;
@@ -107,22 +108,22 @@ TEST(ExperimentsPaper, RealRobotNumbersFromMethodMd) {
 
 TEST(ExperimentsPlot, ChartsAreWrittenAndBadInputIsRefused) {
   const fs::path d = temp_dir("plot");
-  ex::plot_grouped_bars({"a", "b"}, {{"one", {1.0, 2.0}, {0.1, 0.2}}, {"two", {NAN, 3.0}, {}}},
+  rp::plot_grouped_bars({"a", "b"}, {{"one", {1.0, 2.0}, {0.1, 0.2}}, {"two", {NAN, 3.0}, {}}},
                         (d / "bars.png").string(), "t", "y");
   const cv::Mat bars = cv::imread((d / "bars.png").string());
   ASSERT_FALSE(bars.empty());
   EXPECT_GT(bars.cols, 400);
   EXPECT_THROW(
-      ex::plot_grouped_bars({"a", "b"}, {{"one", {1.0}, {}}}, (d / "x.png").string(), "t", "y"),
+      rp::plot_grouped_bars({"a", "b"}, {{"one", {1.0}, {}}}, (d / "x.png").string(), "t", "y"),
       std::invalid_argument);
-  ex::plot_lines({{"l", {0.1, 0.2}, {1.0, 2.0}, {}}}, (d / "lines.png").string(), "t", "x", "y");
+  rp::plot_lines({{"l", {0.1, 0.2}, {1.0, 2.0}, {}}}, (d / "lines.png").string(), "t", "x", "y");
   EXPECT_FALSE(cv::imread((d / "lines.png").string()).empty());
-  EXPECT_THROW(ex::plot_lines({{"l", {NAN}, {NAN}, {}}}, (d / "y.png").string(), "t", "x", "y"),
+  EXPECT_THROW(rp::plot_lines({{"l", {NAN}, {NAN}, {}}}, (d / "y.png").string(), "t", "x", "y"),
                std::invalid_argument);
   const roachlab::planning::Path path = roachlab::planning::make_path(PathKind::kLeft);
-  ex::plot_paths(path, {{{{0, 0, 0}, {0.5, 0.05, 0.1}}, "run"}}, (d / "paths.png").string(), "t");
+  rp::plot_paths(path, {{{{0, 0, 0}, {0.5, 0.05, 0.1}}, "run"}}, (d / "paths.png").string(), "t");
   EXPECT_FALSE(cv::imread((d / "paths.png").string()).empty());
-  EXPECT_THROW(ex::plot_paths(path, {}, "/nonexistent-dir/p.png", "t"), std::runtime_error);
+  EXPECT_THROW(rp::plot_paths(path, {}, "/nonexistent-dir/p.png", "t"), std::runtime_error);
   fs::remove_all(d);
 }
 

@@ -1,5 +1,6 @@
-// Small PNG charts drawn with OpenCV for reports: desired versus executed paths, grouped bars
-// with error bars, and lines with error bars. Each throws std::runtime_error when the file
+// Small PNG charts for reports and the planner: desired versus executed paths, grouped bars with
+// error bars, and lines with error bars. Drawn with OpenCV's imgproc, written with png.hpp (no
+// imgcodecs). Each throws std::runtime_error when the file
 // cannot be written and std::invalid_argument for inconsistent inputs.
 #pragma once
 
@@ -8,7 +9,7 @@
 
 #include "roachlab/planning/paths.hpp"
 
-namespace roachlab::experiments {
+namespace roachlab::plot {
 
 struct PathTrace {
   std::vector<planning::Pose2> poses;
@@ -39,4 +40,4 @@ struct LineSeries {
 void plot_lines(const std::vector<LineSeries>& series, const std::string& file,
                 const std::string& title, const std::string& x_label, const std::string& y_label);
 
-}  // namespace roachlab::experiments
+}  // namespace roachlab::plot

@@ -1,13 +1,14 @@
-#include "roachlab/experiments/plot.hpp"
+#include "roachlab/plot/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-namespace roachlab::experiments {
+#include "roachlab/plot/png.hpp"
+
+namespace roachlab::plot {
 namespace {
 
 const cv::Scalar kInk(30, 30, 30);
@@ -33,8 +34,7 @@ int text_width(const std::string& s, double scale = 0.45) {
 }
 
 void write_png(const std::string& file, const cv::Mat& img) {
-  if (!cv::imwrite(file, img))
-    throw std::runtime_error("cannot write " + file);
+  write_png_file(file, img.data, img.cols, img.rows, img.channels(), img.step[0]);
 }
 
 std::string number(double v) {
@@ -288,4 +288,4 @@ void plot_lines(const std::vector<LineSeries>& series, const std::string& file,
   write_png(file, img);
 }
 
-}  // namespace roachlab::experiments
+}  // namespace roachlab::plot
