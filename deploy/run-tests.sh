@@ -104,11 +104,16 @@ fi
 if want sanitize; then
   sanitize_stage() {
     "$here/setup.sh" --sanitize --no-install
-    # Leaks are reported at exit; UB stops the test at the first report.
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
-      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    # Leaks are reported at exit; UB stops the test at the first report. The integration tier
+    # creates DDS participants, and Debian's Fast DDS 2.9.1 deletes its statistics readers
+    # through a base class of another size (new-delete-type-mismatch inside libfastrtps, in
+    # RTPSReader::~RTPSReader on participant teardown): that one check is off there, every
+    # other ASan and UBSan check stays on.
+    local asan=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+    local ubsan=print_stacktrace=1:halt_on_error=1
+    ASAN_OPTIONS=$asan UBSAN_OPTIONS=$ubsan \
       ctest_ --test-dir "$root/build-asan" -j "$jobs" -L unit -LE long &&
-      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ASAN_OPTIONS=$asan:new_delete_type_mismatch=0 UBSAN_OPTIONS=$ubsan \
         ctest_ --test-dir "$root/build-asan" -L integration
   }
   stage sanitize sanitize_stage
