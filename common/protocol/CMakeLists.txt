@@ -9,4 +9,4 @@ add_library(roachlab_protocol STATIC
 add_library(roachlab::protocol ALIAS roachlab_protocol)
 target_include_directories(roachlab_protocol PUBLIC include)
 target_compile_features(roachlab_protocol PUBLIC cxx_std_17)
-target_link_libraries(roachlab_protocol PRIVATE roachlab_warnings)
+target_link_libraries(roachlab_protocol PUBLIC roachlab_core_headers PRIVATE roachlab_warnings)

@@ -6,9 +6,10 @@
 #include <random>
 
 #include "roachlab/core/log.hpp"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/core/time.hpp"
 
-namespace roachlab::simsvc {
+namespace roachlab::sim_service {
 
 using Clock = std::chrono::steady_clock;
 
@@ -35,7 +36,8 @@ void SimNode::on_control(const roach::SimControl& c) {
   sim::StartState start{c.start().x(), c.start().y(), c.start().yaw()};
   if (c.random_start()) {
     std::mt19937_64 rng(c.seed() ^ 0x5DEECE66DULL);
-    std::uniform_real_distribution<double> r(0.0, 1.0), a(-M_PI, M_PI), u(0.0, 1.0);
+    std::uniform_real_distribution<double> r(0.0, 1.0), a(-roachlab::kPi, roachlab::kPi),
+        u(0.0, 1.0);
     const double rho = std::sqrt(u(rng)) * 1.0, phi = a(rng);
     start = {rho * std::cos(phi), rho * std::sin(phi), a(rng)};
   }
@@ -154,4 +156,4 @@ void SimNode::run() {
   status_.set_state(roach::SERVICE_STOPPING);
 }
 
-}  // namespace roachlab::simsvc
+}  // namespace roachlab::sim_service

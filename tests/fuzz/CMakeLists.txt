@@ -23,7 +23,7 @@ list(TRANSFORM _protocol_sources PREPEND "${_protocol_dir}/")
 add_library(roachlab_protocol_fuzzcov STATIC ${_protocol_sources})
 target_include_directories(roachlab_protocol_fuzzcov PUBLIC "${_protocol_dir}/include")
 target_compile_options(roachlab_protocol_fuzzcov PRIVATE ${ROACHLAB_FUZZ_FLAGS})
-target_link_libraries(roachlab_protocol_fuzzcov PRIVATE roachlab_warnings)
+target_link_libraries(roachlab_protocol_fuzzcov PUBLIC roachlab_core_headers PRIVATE roachlab_warnings)
 
 set(_captures "${ROACHLAB_SHARED_DIR}/data/natnet-captures")
 set(_work "${CMAKE_CURRENT_BINARY_DIR}/corpus")

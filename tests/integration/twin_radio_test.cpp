@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/io/serial_port.hpp"
 #include "roachlab/protocol/robot_payload.hpp"
 #include "roachlab/radio/robot_link.hpp"
@@ -68,9 +69,10 @@ TEST(TwinRadio, StartupSequenceAndVelocityExchangesMatchTheSimulatedRobot) {
   // Telemetry is the simulated robot's: crank counts match the true crank angle (the last reply
   // is up to ~110 ms older than the snapshot: allow that much crank travel at ~6 Hz).
   const double tele_angle = units::counts_to_rad(last.pos_l);
-  EXPECT_GT(tele_angle, 2 * M_PI * 6.0 * 1.5);  // at least ~1.5 s worth of 6 Hz cranking
-  EXPECT_NEAR(tele_angle, truth.crank_angle[0], 2 * M_PI * 6.0 * 0.15);
-  EXPECT_NEAR(units::counts_to_rad(last.pos_r), truth.crank_angle[1], 2 * M_PI * 6.0 * 0.15);
+  EXPECT_GT(tele_angle, 2 * roachlab::kPi * 6.0 * 1.5);  // at least ~1.5 s worth of 6 Hz cranking
+  EXPECT_NEAR(tele_angle, truth.crank_angle[0], 2 * roachlab::kPi * 6.0 * 0.15);
+  EXPECT_NEAR(units::counts_to_rad(last.pos_r), truth.crank_angle[1],
+              2 * roachlab::kPi * 6.0 * 0.15);
   // The robot walked forward.
   const double dx = truth.position[0] - start.position[0];
   const double dy = truth.position[1] - start.position[1];

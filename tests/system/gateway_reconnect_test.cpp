@@ -27,6 +27,7 @@
 
 #include "harness.hpp"
 #include "process.hpp"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/core/time.hpp"
 #include "roachlab/twin/realtime_twin.hpp"
 
@@ -35,7 +36,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using roachlab::test::ChildProcess;
 constexpr int kDomain = 132;
-constexpr double kTwoPi = 6.283185307179586;
+using roachlab::kTwoPi;
 
 constexpr float kBeforeUnplug = 4.0F;  // [rev/s]
 constexpr float kWhileGone = 7.0F;     // [rev/s]

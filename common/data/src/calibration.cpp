@@ -6,6 +6,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::data {
 namespace {
 
@@ -80,8 +82,8 @@ std::vector<CalibrationStep> calibration_steps(const Dataset& ds, int first_step
       c.v_fwd = s[state::kVx] * std::cos(h) + s[state::kVy] * std::sin(h);
       c.v_lat = -s[state::kVx] * std::sin(h) + s[state::kVy] * std::cos(h);
       c.yaw_rate = c.interval > 0 ? dyaw / c.interval : kNaN;
-      c.crank_left = s[state::kCrankRateL] / (2.0 * M_PI);
-      c.crank_right = s[state::kCrankRateR] / (2.0 * M_PI);
+      c.crank_left = s[state::kCrankRateL] / (2.0 * roachlab::kPi);
+      c.crank_right = s[state::kCrankRateR] / (2.0 * roachlab::kPi);
     }
     out.push_back(c);
   }
@@ -141,7 +143,8 @@ YawSpectrum welch_psd(const std::vector<std::vector<double>>& series, double fs,
   std::vector<double> w(n);
   double w2 = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    w[i] = 0.5 * (1.0 - std::cos(2.0 * M_PI * static_cast<double>(i) / static_cast<double>(n)));
+    w[i] = 0.5 *
+           (1.0 - std::cos(2.0 * roachlab::kPi * static_cast<double>(i) / static_cast<double>(n)));
     w2 += w[i] * w[i];
   }
   YawSpectrum out;
@@ -161,7 +164,8 @@ YawSpectrum welch_psd(const std::vector<std::vector<double>>& series, double fs,
       for (std::size_t k = 0; k <= half; ++k) {
         double re = 0, im = 0;
         for (std::size_t i = 0; i < n; ++i) {
-          const double a = 2.0 * M_PI * static_cast<double>(k * i % n) / static_cast<double>(n);
+          const double a =
+              2.0 * roachlab::kPi * static_cast<double>(k * i % n) / static_cast<double>(n);
           re += x[i] * std::cos(a);
           im -= x[i] * std::sin(a);
         }

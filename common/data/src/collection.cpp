@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/core/splitmix64.hpp"
 
 namespace roachlab::data {
@@ -33,11 +34,11 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
   std::mt19937_64 start_rng(seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double r = cs.start_radius * std::sqrt(u01(start_rng));
-  const double th = 2.0 * M_PI * u01(start_rng);
+  const double th = 2.0 * roachlab::kPi * u01(start_rng);
   sim::StartState start;
   start.x = cs.policy.centre_x + r * std::cos(th);
   start.y = cs.policy.centre_y + r * std::sin(th);
-  start.yaw = state::wrap_angle(2.0 * M_PI * u01(start_rng));
+  start.yaw = state::wrap_angle(2.0 * roachlab::kPi * u01(start_rng));
   sim.reset(seed, start);
   RandomPolicy policy(cs.policy, splitmix64(seed));
   const auto id = static_cast<std::int32_t>(cs.first_rollout_id + static_cast<std::int32_t>(index));

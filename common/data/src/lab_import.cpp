@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::data {
 namespace {
 
@@ -17,8 +19,6 @@ constexpr const char* kHeader =
     "rollout,step,t,t_mocap,mocap_seq,x,y,z,qx,qy,qz,qw,curLeft,curRight,posL,posR,gyroX,gyroY,"
     "gyroZ,bemfL,bemfR,vBat,cmd_mode,mocap_ok,mocap_stale,telem_repeat";
 constexpr int kColumns = 26;
-constexpr double kCountsPerRev = 65536.0;
-constexpr double kSetpointPerRevS = 65.536;  // counts per ms per rev/s
 
 struct Row {
   std::string rollout;
@@ -177,7 +177,7 @@ Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOpti
   ds.info.source = "velociroach-lab real logs (" + folder.string() + ")";
   ds.info.control_period = 0.1;
   const std::vector<std::string> names = default_terrain_names();
-  const double gyro_scale = M_PI / 180.0 / o.gyro_lsb_per_deg_s;
+  const double gyro_scale = roachlab::kPi / 180.0 / o.gyro_lsb_per_deg_s;
   LabImportReport rep;
   std::int32_t next_id = 0;
   ds.reserve(45000);
@@ -246,8 +246,8 @@ Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOpti
         pose.qw = r.qw;
         state::TelemetrySample tel;
         tel.t = r.t;
-        tel.crank_left_rad = r.pos_left * (2.0 * M_PI / kCountsPerRev);
-        tel.crank_right_rad = r.pos_right * (2.0 * M_PI / kCountsPerRev);
+        tel.crank_left_rad = r.pos_left * (2.0 * roachlab::kPi / kCountsPerRev);
+        tel.crank_right_rad = r.pos_right * (2.0 * roachlab::kPi / kCountsPerRev);
         tel.gyro_x = r.gyro[0] * gyro_scale;
         tel.gyro_y = r.gyro[1] * gyro_scale;
         tel.gyro_z = r.gyro[2] * gyro_scale;
@@ -276,8 +276,8 @@ Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOpti
           keep = true;
       }
       if (keep) {
-        state::Action a{std::trunc(r.cur_left) / kSetpointPerRevS,
-                        std::trunc(r.cur_right) / kSetpointPerRevS};
+        state::Action a{std::trunc(r.cur_left) / kCountsPerMsPerRevPerS,
+                        std::trunc(r.cur_right) / kCountsPerMsPerRevPerS};
         if (have_prev_kept && ds.step[prev_kept_row] + 1 == r.step)
           ++c.transitions;
         ds.add_row(r.t, id, r.step, label, *s, a);
@@ -333,8 +333,8 @@ std::vector<LabRolloutCommands> read_lab_commands(const std::filesystem::path& f
                                  std::to_string(prev->step));
       }
       if (keep)
-        out.back().actions.push_back({std::trunc(r.cur_left) / kSetpointPerRevS,
-                                      std::trunc(r.cur_right) / kSetpointPerRevS});
+        out.back().actions.push_back({std::trunc(r.cur_left) / kCountsPerMsPerRevPerS,
+                                      std::trunc(r.cur_right) / kCountsPerMsPerRevPerS});
       prev = &r;
     }
   }

@@ -3,13 +3,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/state/state.hpp"
 
 namespace roachlab::planning {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 // Segment geometry needed per point (cached per segment in the loops).
 struct Segment {

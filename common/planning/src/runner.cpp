@@ -5,10 +5,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::planning {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 }
 
 state::PoseSample pose_from_ground_truth(const sim::GroundTruth& g) {

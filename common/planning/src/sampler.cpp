@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/core/splitmix64.hpp"
 
 namespace roachlab::planning {
@@ -24,7 +25,7 @@ double SplitMix64::normal() {
     have_spare_ = false;
     return spare_;
   }
-  constexpr double kTwoPi = 6.283185307179586476925;
+  using roachlab::kTwoPi;
   const double u1 = 1.0 - uniform();  // (0, 1]: log is finite
   const double u2 = uniform();
   const double r = std::sqrt(-2.0 * std::log(u1));

@@ -6,12 +6,13 @@
 #include <string>
 
 #include "model_names.hpp"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/sim/simulator.hpp"
 
 namespace roachlab::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 struct Xml {
   std::ostringstream s;

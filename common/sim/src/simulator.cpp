@@ -12,13 +12,14 @@
 
 #include "hfield_contact.hpp"
 #include "model_names.hpp"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/core/splitmix64.hpp"
 
 namespace roachlab::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
+using roachlab::kPi;
+using roachlab::kTwoPi;
 constexpr double kTick = 0.001;  // firmware period [s]
 constexpr double kSettleSeconds = 0.25;
 

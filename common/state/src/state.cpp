@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::state {
 
 const char* state_name(int i) {
@@ -69,10 +71,10 @@ const char* group_name(Group g) {
 }
 
 double wrap_angle(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  a = std::fmod(a + roachlab::kPi, 2.0 * roachlab::kPi);
   if (a <= 0)
-    a += 2.0 * M_PI;
-  return a - M_PI;
+    a += 2.0 * roachlab::kPi;
+  return a - roachlab::kPi;
 }
 
 Euler euler_zyx(double qx, double qy, double qz, double qw) {
@@ -86,7 +88,7 @@ Euler euler_zyx(double qx, double qy, double qz, double qw) {
   Euler e;
   e.roll = std::atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
   const double s = 2.0 * (qw * qy - qz * qx);
-  e.pitch = std::abs(s) >= 1.0 ? std::copysign(M_PI / 2, s) : std::asin(s);
+  e.pitch = std::abs(s) >= 1.0 ? std::copysign(roachlab::kPi / 2, s) : std::asin(s);
   e.yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
   return e;
 }

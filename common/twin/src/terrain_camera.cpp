@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::twin {
 namespace {
 
@@ -79,7 +81,7 @@ cv::Mat make_terrain_texture(sim::Terrain terrain, std::uint32_t seed) {
       cv::Mat g = grain(rng, 95.0, 18.0, 1.0);
       for (int i = 0; i < 14000; ++i) {
         const cv::Point a(static_cast<int>(u(rng) * N), static_cast<int>(u(rng) * N));
-        const double ang = u(rng) * 2 * M_PI, len = 10 + u(rng) * 25;
+        const double ang = u(rng) * 2 * roachlab::kPi, len = 10 + u(rng) * 25;
         const cv::Point b(a.x + static_cast<int>(len * std::cos(ang)),
                           a.y + static_cast<int>(len * std::sin(ang)));
         cv::line(g, a, b, cv::Scalar(110 + u(rng) * 120), 1, cv::LINE_AA);

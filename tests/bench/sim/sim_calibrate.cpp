@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/data/calibration.hpp"
 #include "roachlab/data/collection.hpp"
 #include "roachlab/data/lab_import.hpp"
@@ -35,7 +36,7 @@ namespace rd = roachlab::data;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---- real figures (STATS.md) ----------------------------------------------------------------

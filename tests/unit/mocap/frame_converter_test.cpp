@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "shared_data.hpp"
 
 namespace {
@@ -75,7 +76,7 @@ TEST(FrameConverter, RealMotiveFrameInTheZUpWorld) {
 
 TEST(FrameConverter, RotationPreservesNormAndMapsMotiveYawToWorldYaw) {
   // A body yawed by 30 degrees about Motive's up axis (Y) is yawed 30 degrees about world Z.
-  const double a = 30.0 * M_PI / 180.0;
+  const double a = 30.0 * roachlab::kPi / 180.0;
   natnet::Quat q;
   q.x = 0;
   q.y = static_cast<float>(std::sin(a / 2));

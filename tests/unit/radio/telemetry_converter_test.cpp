@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace {
 
 roachlab::protocol::robot::TelemetrySample sample(std::uint32_t index, std::uint32_t t_us,
@@ -33,11 +35,11 @@ TEST(TelemetryConverter, SiUnitsRatesAndRawValuesKept) {
   conv.convert(sample(1, 1'000'000, 0, 0), ctx);
   // 0.1 s later the left crank has turned one revolution (65536 counts): 2*pi / 0.1 rad/s.
   const auto t = conv.convert(sample(2, 1'100'000, 65536, -32768), ctx);
-  EXPECT_NEAR(t.crank_angle_left_rad(), 2 * M_PI, 1e-9);
-  EXPECT_NEAR(t.crank_rate_left_rad_s(), 2 * M_PI / 0.1, 1e-6);
-  EXPECT_NEAR(t.crank_rate_right_rad_s(), -M_PI / 0.1, 1e-6);
-  EXPECT_NEAR(t.commanded_angle_left_rad(), (65536 + 1000) * 2 * M_PI / 65536, 1e-9);
-  EXPECT_NEAR(t.gyro_rad_s().z(), 10.0 * M_PI / 180.0, 1e-6);
+  EXPECT_NEAR(t.crank_angle_left_rad(), 2 * roachlab::kPi, 1e-9);
+  EXPECT_NEAR(t.crank_rate_left_rad_s(), 2 * roachlab::kPi / 0.1, 1e-6);
+  EXPECT_NEAR(t.crank_rate_right_rad_s(), -roachlab::kPi / 0.1, 1e-6);
+  EXPECT_NEAR(t.commanded_angle_left_rad(), (65536 + 1000) * 2 * roachlab::kPi / 65536, 1e-9);
+  EXPECT_NEAR(t.gyro_rad_s().z(), 10.0 * roachlab::kPi / 180.0, 1e-6);
   EXPECT_NEAR(t.accel_m_s2().z(), 9.80665, 1e-6);
   EXPECT_NEAR(t.pwm_left(), 0.5, 1e-6);
   EXPECT_NEAR(t.battery_v(), 4.2, 1e-4);
@@ -55,9 +57,9 @@ TEST(TelemetryConverter, UnwrapsThe32BitCounterAndTheRobotClock) {
   // robot's microsecond clock also wraps.
   const std::int32_t wrapped = std::numeric_limits<std::int32_t>::min() + 6535;
   const auto t = conv.convert(sample(2, 4294900000u + 100000u, wrapped, 0), ctx);
-  const double before = near_max * (2 * M_PI) / 65536.0;
-  EXPECT_NEAR(t.crank_angle_left_rad() - before, 7536 * 2 * M_PI / 65536.0, 1e-6);
-  EXPECT_NEAR(t.crank_rate_left_rad_s(), 7536 * 2 * M_PI / 65536.0 / 0.1, 1e-3);
+  const double before = near_max * (2 * roachlab::kPi) / 65536.0;
+  EXPECT_NEAR(t.crank_angle_left_rad() - before, 7536 * 2 * roachlab::kPi / 65536.0, 1e-6);
+  EXPECT_NEAR(t.crank_rate_left_rad_s(), 7536 * 2 * roachlab::kPi / 65536.0 / 0.1, 1e-3);
 }
 
 TEST(TelemetryConverter, AnglesStayContinuousAcrossZeroPos) {
@@ -66,8 +68,8 @@ TEST(TelemetryConverter, AnglesStayContinuousAcrossZeroPos) {
   conv.convert(sample(1, 0, 100000, 50000), ctx);
   conv.on_zeroed(100500, 50200);  // read just before zeroing
   const auto t = conv.convert(sample(2, 100000, 300, 100), ctx);
-  EXPECT_NEAR(t.crank_angle_left_rad(), (100500 + 300) * 2 * M_PI / 65536.0, 1e-9);
-  EXPECT_NEAR(t.crank_angle_right_rad(), (50200 + 100) * 2 * M_PI / 65536.0, 1e-9);
+  EXPECT_NEAR(t.crank_angle_left_rad(), (100500 + 300) * 2 * roachlab::kPi / 65536.0, 1e-9);
+  EXPECT_NEAR(t.crank_angle_right_rad(), (50200 + 100) * 2 * roachlab::kPi / 65536.0, 1e-9);
 }
 
 TEST(TelemetryConverter, RepeatedSampleIsCountedAndKeepsTheRate) {

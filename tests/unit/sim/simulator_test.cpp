@@ -10,11 +10,13 @@
 #include <cstring>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace rs = roachlab::sim;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 rs::SimConfig config(rs::Terrain t) {
   rs::SimConfig c;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace {
 using namespace roachlab::state;
 
@@ -59,7 +61,7 @@ TEST(State, FiniteDifferenceVelocitiesAndRates) {
 
 TEST(State, CrankRatesAreCorrectAcrossManyRevolutionsAndTheSinCosAreContinuous) {
   StateAssembler as;
-  const double two_pi = 2 * M_PI;
+  const double two_pi = 2 * roachlab::kPi;
   as.update(pose(0, 0, 0, 0), tele(0, 100 * two_pi - 0.1, -50 * two_pi + 0.05));
   const auto s = as.update(pose(0.1, 0, 0, 0), tele(0.1, 100 * two_pi + 3.9, -50 * two_pi - 0.15));
   ASSERT_TRUE(s);
@@ -71,13 +73,13 @@ TEST(State, CrankRatesAreCorrectAcrossManyRevolutionsAndTheSinCosAreContinuous) 
 
 TEST(State, YawAcrossPlusMinusPiIsContinuousInSinCos) {
   StateAssembler as;
-  const auto a = as.update(pose(0, 0, 0, M_PI - 0.01), tele(0, 0, 0));
-  const auto b = as.update(pose(0.1, 0, 0, -M_PI + 0.01), tele(0.1, 0, 0));
+  const auto a = as.update(pose(0, 0, 0, roachlab::kPi - 0.01), tele(0, 0, 0));
+  const auto b = as.update(pose(0.1, 0, 0, -roachlab::kPi + 0.01), tele(0.1, 0, 0));
   ASSERT_TRUE(a && b);
   EXPECT_NEAR((*a)[kCosYaw], (*b)[kCosYaw], 1e-3);
   EXPECT_NEAR(wrap_angle(yaw_of(*b) - yaw_of(*a)), 0.02, 1e-9);
-  EXPECT_NEAR(wrap_angle(3 * M_PI), M_PI, 1e-12);
-  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrap_angle(3 * roachlab::kPi), roachlab::kPi, 1e-12);
+  EXPECT_NEAR(wrap_angle(-roachlab::kPi), roachlab::kPi, 1e-12);
 }
 
 TEST(State, InvalidPoseGivesNoStateAndRestartsTheDifferences) {

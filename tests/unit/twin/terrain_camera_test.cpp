@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/vision/evaluation.hpp"
 #include "roachlab/vision/pipeline.hpp"
 
@@ -48,8 +49,8 @@ TEST(TerrainCamera, PatchArenaShowsTheTerrainUnderTheRobot) {
   TerrainCamera cam(arena, cfg);
   TerrainCamera styro(ArenaConfig::uniform(Terrain::kStyrofoam), cfg);
   TerrainCamera turf(ArenaConfig::uniform(Terrain::kTurf), cfg);
-  const auto left = at(-1.0, 0.0, M_PI);  // facing away from the border, so its whole view is
-                                          // styrofoam
+  const auto left = at(-1.0, 0.0, roachlab::kPi);  // facing away from the border, so its whole view
+                                                   // is styrofoam
   const auto right = at(1.0, 0.0, 0.0);
   EXPECT_EQ(cv::norm(cam.render(left, 1), styro.render(left, 1), cv::NORM_L1), 0.0);
   EXPECT_EQ(cv::norm(cam.render(right, 1), turf.render(right, 1), cv::NORM_L1), 0.0);
@@ -57,7 +58,7 @@ TEST(TerrainCamera, PatchArenaShowsTheTerrainUnderTheRobot) {
 
 TEST(TerrainCamera, DefaultVisionFeaturesTellTheSimulatedTerrainsApart) {
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> pos(-1.5, 1.5), yaw(-M_PI, M_PI);
+  std::uniform_real_distribution<double> pos(-1.5, 1.5), yaw(-roachlab::kPi, roachlab::kPi);
   roachlab::vision::FeaturePipeline pipeline(roachlab::vision::default_config("texture"));
   std::vector<std::vector<float>> raw;
   std::vector<int> labels;

@@ -34,14 +34,15 @@
 #include <string>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/data/dataset.hpp"
 
 namespace roachlab::data {
 
 struct LabImportOptions {
-  double gyro_lsb_per_deg_s = 16.4;  // assumption, see above
-  double bemf_v_per_count = 3.3 / 1024.0;
-  double battery_v_per_count = 4.2 / 930.0;
+  double gyro_lsb_per_deg_s = roachlab::kGyroLsbPerDegS;  // assumption, see above
+  double bemf_v_per_count = roachlab::kBemfVoltsPerCount;
+  double battery_v_per_count = roachlab::kBatteryVoltsPerCount;
   double min_dt = 0.07;  // [s], exclusive
   double max_dt = 0.13;  // [s], exclusive
   int first_step = 2;

@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/closed_loop.hpp"
 #include "roachlab/planning/controller.hpp"
 #include "roachlab/planning/cost.hpp"
@@ -22,9 +23,9 @@
 namespace roachlab::planning {
 
 struct SensorScales {
-  double gyro_lsb_per_deg_s = 16.4;
-  double bemf_v_per_count = 3.3 / 1024.0;
-  double battery_v_per_count = 4.2 / 930.0;
+  double gyro_lsb_per_deg_s = roachlab::kGyroLsbPerDegS;
+  double bemf_v_per_count = roachlab::kBemfVoltsPerCount;
+  double battery_v_per_count = roachlab::kBatteryVoltsPerCount;
 };
 
 struct RunSettings {

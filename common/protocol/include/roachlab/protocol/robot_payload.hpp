@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/protocol/bytes.hpp"
 #include "roachlab/protocol/result.hpp"
 
@@ -184,14 +185,15 @@ Result<TelemetrySample> decode_telemetry(ByteSpan payload);
 // ---- unit conversions ---------------------------------------------------------------------------
 namespace units {
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kCountsPerRev = 65536.0;  // crank counts per revolution
-inline constexpr double kCountsPerMsPerRevPerS = kCountsPerRev / 1000.0;  // 65.536
-inline constexpr double kGyroLsbPerDegS = 16.4;      // MPU6000 +/-2000 deg/s range
-inline constexpr double kAccelLsbPerG = 4096.0;      // MPU6000 +/-8 g range
-inline constexpr double kStandardGravity = 9.80665;  // m/s^2
-inline constexpr double kPwmFullScale = 4000.0;      // PWM counts at 100 % duty
-inline constexpr std::int16_t kPwmClip = 3800;       // firmware clips duty to +/-3800
+// The robot's scales have one definition, in roachlab/core/robot_constants.hpp.
+using roachlab::kAccelLsbPerG;
+using roachlab::kCountsPerMsPerRevPerS;
+using roachlab::kCountsPerRev;
+using roachlab::kGyroLsbPerDegS;
+using roachlab::kPi;
+using roachlab::kStandardGravity;
+inline constexpr double kPwmFullScale = 4000.0;  // PWM counts at 100 % duty
+inline constexpr std::int16_t kPwmClip = 3800;   // firmware clips duty to +/-3800
 
 // Crank position counts -> radians (2 pi per 65536 counts).
 double counts_to_rad(std::int64_t counts) noexcept;

@@ -7,14 +7,16 @@
 #include <optional>
 
 #include "roach.h"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/protocol/robot_payload.hpp"
 
 namespace roachlab::radio {
 
 struct TelemetryScales {
   // ADC scales (the robot's are not published; calibrate with a voltmeter, docs/protocols.md).
-  double bemf_v_per_count = 3.3 / 1024.0;
-  double battery_v_per_count = 4.2 / 930.0;  // ~930 counts on a fully charged 1S LiPo
+  double bemf_v_per_count = roachlab::kBemfVoltsPerCount;
+  double battery_v_per_count =
+      roachlab::kBatteryVoltsPerCount;  // ~930 counts on a fully charged 1S LiPo
 };
 
 struct TelemetryContext {

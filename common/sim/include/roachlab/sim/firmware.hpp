@@ -4,10 +4,12 @@
 
 #include <cstdint>
 
+#include "roachlab/core/robot_constants.hpp"
+
 namespace roachlab::sim {
 
-inline constexpr std::int32_t kCountsPerRev = 65536;  // crank counts per revolution
-inline constexpr int kPwmFullScale = 4000;            // duty-cycle full scale
+using roachlab::kCountsPerRev;  // crank counts per revolution (roachlab/core/robot_constants.hpp)
+inline constexpr int kPwmFullScale = 4000;  // duty-cycle full scale
 
 // Gains as the robot receives them (SET_PID_GAINS, int16 each).
 struct PidGains {

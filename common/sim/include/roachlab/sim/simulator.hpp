@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/sim/firmware.hpp"
 #include "roachlab/sim/terrain.hpp"
 
@@ -172,12 +173,12 @@ class Simulator {
 std::string build_mjcf(const SimConfig& cfg);
 
 // Conversions of the robot's raw units.
-inline constexpr double kGyroLsbPerDegS = 16.4;
-inline constexpr double kAccelLsbPerG = 4096.0;
-inline constexpr double kStandardGravity = 9.80665;
+using roachlab::kAccelLsbPerG;
+using roachlab::kGyroLsbPerDegS;
+using roachlab::kStandardGravity;
 double counts_to_rad(double counts);
 double rad_to_counts(double rad);
 // Hz (crank revolutions per second) <-> setpoint in counts per ms.
-inline constexpr double kCountsPerMsPerHz = kCountsPerRev / 1000.0;
+inline constexpr double kCountsPerMsPerHz = roachlab::kCountsPerMsPerRevPerS;
 
 }  // namespace roachlab::sim
