@@ -6,7 +6,7 @@
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("mocap", "mocap: OptiTrack NatNet -> RigidBodyPose");
-  roachlab::mocapsvc::MocapConfig cfg;
+  roachlab::mocap_service::MocapConfig cfg;
   auto& cli = app.cli();
   std::string up = "y", version;
   std::vector<int> bodies;
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     cfg.converter.up = up == "z" ? roachlab::mocap::UpAxis::kZ : roachlab::mocap::UpAxis::kY;
     cfg.converter.body_ids.assign(bodies.begin(), bodies.end());
     roachlab::dds::Participant participant(app.participant_config());
-    roachlab::mocapsvc::MocapNode node(app, participant, cfg);
+    roachlab::mocap_service::MocapNode node(app, participant, cfg);
     node.run();
     return 0;
   });

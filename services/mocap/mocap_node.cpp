@@ -6,7 +6,7 @@
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
 
-namespace roachlab::mocapsvc {
+namespace roachlab::mocap_service {
 
 namespace natnet = protocol::natnet;
 using Clock = std::chrono::steady_clock;
@@ -175,4 +175,4 @@ void MocapNode::run() {
   publish_counters();
 }
 
-}  // namespace roachlab::mocapsvc
+}  // namespace roachlab::mocap_service

@@ -15,7 +15,7 @@
 #include "roachlab/mocap/source_filter.hpp"
 #include "roachlab/runtime/service_app.hpp"
 
-namespace roachlab::mocapsvc {
+namespace roachlab::mocap_service {
 
 struct MocapConfig {
   std::string server = "127.0.0.1";  // Motive's address
@@ -58,4 +58,4 @@ class MocapNode {
   std::chrono::steady_clock::time_point last_foreign_log_{};
 };
 
-}  // namespace roachlab::mocapsvc
+}  // namespace roachlab::mocap_service

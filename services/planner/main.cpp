@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("planner",
                                     "planner: path following at 10 Hz (learned-model MPC: rs, cem, "
                                     "mppi; diff, explore, stop)");
-  roachlab::plannersvc::PlannerConfig cfg;
+  roachlab::planner_service::PlannerConfig cfg;
   auto& cli = app.cli();
   double arena = 4.0;
   // The command deadline is 120 ms: the 100 ms period plus 20 ms of jitter (docs/topics.md).
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     cfg.mpc.time_budget_s = budget_ms * 1e-3;
     cfg.release_s = release_ms * 1e-3;
     roachlab::dds::Participant participant(app.participant_config());
-    roachlab::plannersvc::PlannerNode node(app, participant, cfg);
+    roachlab::planner_service::PlannerNode node(app, participant, cfg);
     node.run();
     return 0;
   });

@@ -17,7 +17,7 @@
 #include "roachlab/planning/registry.hpp"
 #include "roachlab/plot/plot.hpp"
 
-namespace roachlab::plannersvc {
+namespace roachlab::planner_service {
 
 using Clock = std::chrono::steady_clock;
 
@@ -452,4 +452,4 @@ void PlannerNode::run() {
   status_.set_state(roach::SERVICE_STOPPING);
 }
 
-}  // namespace roachlab::plannersvc
+}  // namespace roachlab::planner_service

@@ -27,7 +27,7 @@
 #include "roachlab/state/state.hpp"
 #include "roachlab/topic_inputs/topic_inputs.hpp"
 
-namespace roachlab::plannersvc {
+namespace roachlab::planner_service {
 
 struct PlannerConfig {
   // The controller (planning::controller_table(): rs, cem, mppi, diff, explore, stop) and its
@@ -115,4 +115,4 @@ class PlannerNode {
   planning::StopReason stop_reason_ = planning::StopReason::kNone;  // of the last command sent
 };
 
-}  // namespace roachlab::plannersvc
+}  // namespace roachlab::planner_service

@@ -10,7 +10,7 @@
 #include "roachlab/core/time.hpp"
 #include "roachlab/protocol/robot_payload.hpp"
 
-namespace roachlab::gateway {
+namespace roachlab::radio_gateway_service {
 
 namespace units = protocol::robot::units;
 using Clock = std::chrono::steady_clock;
@@ -354,4 +354,4 @@ void GatewayNode::run() {
   }
 }
 
-}  // namespace roachlab::gateway
+}  // namespace roachlab::radio_gateway_service

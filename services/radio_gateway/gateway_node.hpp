@@ -20,7 +20,7 @@
 #include "roachlab/radio/telemetry_converter.hpp"
 #include "roachlab/runtime/service_app.hpp"
 
-namespace roachlab::gateway {
+namespace roachlab::radio_gateway_service {
 
 struct GatewayConfig {
   std::string device = "/dev/ttyUSB0";
@@ -81,4 +81,4 @@ class GatewayNode {
   std::atomic<std::uint64_t>& clamped_;
 };
 
-}  // namespace roachlab::gateway
+}  // namespace roachlab::radio_gateway_service

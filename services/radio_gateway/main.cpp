@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("radio_gateway",
                                     "radio_gateway: MotorCommand -> XBee radio -> RobotTelemetry");
-  roachlab::gateway::GatewayConfig cfg;
+  roachlab::radio_gateway_service::GatewayConfig cfg;
   auto& cli = app.cli();
   std::string robot_address = "0x0001";
   int api_mode = 1;
@@ -72,10 +72,10 @@ int main(int argc, char** argv) {
     cfg.gate.timeout_ns = static_cast<std::int64_t>(timeout_ms) * 1'000'000;
     cfg.link.reply_timeout = std::chrono::milliseconds(reply_timeout_ms);
     cfg.period = std::chrono::milliseconds(period_ms);
-    if (roachlab::gateway::GatewayNode::stop_robot_at_start(cfg))
+    if (roachlab::radio_gateway_service::GatewayNode::stop_robot_at_start(cfg))
       roachlab::log::info("robot motors stopped at start-up");
     roachlab::dds::Participant participant(app.participant_config());
-    roachlab::gateway::GatewayNode node(app, participant, cfg);
+    roachlab::radio_gateway_service::GatewayNode node(app, participant, cfg);
     node.run();
     return 0;
   });

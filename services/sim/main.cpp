@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("sim",
                                     "sim: the VelociRoACH simulator twin (radio pty, "
                                     "NatNet server, camera) in real time");
-  roachlab::simsvc::SimServiceConfig cfg;
+  roachlab::sim_service::SimServiceConfig cfg;
   auto& tw = cfg.twin;
   roachlab::twin::NatnetServerConfig natnet;
   std::string arena = "carpet", natnet_version = "3.0";
@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
       tw.natnet = natnet;
     }
     roachlab::dds::Participant participant(app.participant_config());
-    roachlab::simsvc::SimNode node(app, participant, cfg);
+    roachlab::sim_service::SimNode node(app, participant, cfg);
     node.run();
     return 0;
   });

@@ -14,7 +14,7 @@
 #include "roachlab/twin/realtime_twin.hpp"
 #include "roachlab/twin/terrain_camera.hpp"
 
-namespace roachlab::simsvc {
+namespace roachlab::sim_service {
 
 struct SimServiceConfig {
   twin::TwinConfig twin;
@@ -47,4 +47,4 @@ class SimNode {
   std::uint32_t frame_ = 0;
 };
 
-}  // namespace roachlab::simsvc
+}  // namespace roachlab::sim_service

@@ -10,7 +10,7 @@
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
 
-namespace roachlab::features {
+namespace roachlab::vision_features_service {
 
 using Clock = std::chrono::steady_clock;
 
@@ -195,4 +195,4 @@ void FeaturesNode::run() {
   status_.set_state(roach::SERVICE_STOPPING);
 }
 
-}  // namespace roachlab::features
+}  // namespace roachlab::vision_features_service

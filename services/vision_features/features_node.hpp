@@ -20,7 +20,7 @@
 #include "roachlab/runtime/service_app.hpp"
 #include "roachlab/vision/pipeline.hpp"
 
-namespace roachlab::features {
+namespace roachlab::vision_features_service {
 
 struct FeaturesConfig {
   std::string source = "dds";   // dds | v4l2:<device or index> | file:<path> | images:<pattern>
@@ -60,4 +60,4 @@ class FeaturesNode {
   std::atomic<std::uint64_t>& skipped_;
 };
 
-}  // namespace roachlab::features
+}  // namespace roachlab::vision_features_service

@@ -1,7 +1,7 @@
 # Unit tests of roachlab_experiments: cell lists, settings checks, paper numbers, charts, and a
 # tiny suite (Table II, 2 runs) run with 1 and 2 worker threads (identical results), ~20 s.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-roachlab_add_gtest(experiments_test SOURCES test_experiments.cpp
+roachlab_add_gtest(experiments_test SOURCES experiments_test.cpp
                    LIBS roachlab_experiments ${OpenCV_LIBS} LABELS unit TIMEOUT 120)
 target_include_directories(experiments_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -39,7 +39,7 @@ using StepPredictor =
     std::function<learning::Matrix(const learning::Matrix& states, const learning::Matrix& actions,
                                    const learning::Matrix& conditioning)>;
 
-// The model's predict() (its workspace path, `threads` OpenMP threads splitting the columns);
+// The model's predict() (its workspace path, `threads` worker threads (std::thread) splitting the columns);
 // keeps a reference to `model` (it must outlive the predictor). Plain models ignore the
 // conditioning. Not thread-safe (one workspace per predictor).
 StepPredictor model_predictor(const learning::DynamicsModel& model, int threads = 1);

@@ -44,7 +44,7 @@ class MotionModel {
 
 struct LearnedModelOptions {
   bool fold = true;  // fold conditioned models once per step (no effect on the plain model)
-  int threads = 1;   // OpenMP threads of the model's column chunks (1: single-threaded)
+  int threads = 1;   // worker threads (std::thread) of the model's column chunks (1: single-threaded)
 };
 
 class LearnedMotionModel final : public MotionModel {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/baselines.hpp"
 #include "unicycle_model.hpp"
 
@@ -12,7 +13,7 @@ using planning_test::pose_state;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 rp::ControlInput input(const rp::Task* task, const rs::State& s) {
   rp::ControlInput in;

@@ -4,6 +4,7 @@
 #include <limits>
 #include <memory>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/correction.hpp"
 #include "roachlab/planning/mpc.hpp"
 #include "unicycle_model.hpp"
@@ -16,7 +17,7 @@ using planning_test::UnicycleModel;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 rp::PoseCorrectionSettings gain(double g) {
   rp::PoseCorrectionSettings s;

@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/runner.hpp"
 #include "roachlab/radio/telemetry_converter.hpp"
@@ -303,7 +304,7 @@ TEST(PlanningTopicInputs, RecordedSimulatorTopicsDriveTheStepLikeTheRunner) {
       EXPECT_EQ(s.reason, run.stop_reason);
   }
   // Moving legs: the crank rates were compared, not zeros.
-  EXPECT_GT(std::abs(run.states[20][rs::kCrankRateL]), 2 * M_PI);
+  EXPECT_GT(std::abs(run.states[20][rs::kCrankRateL]), 2 * roachlab::kPi);
   ASSERT_EQ(planner.loop.executed().size(), run.trajectory.size());
   EXPECT_NEAR(planner.loop.executed_cost().mean(), run.cost.mean(), 1e-6);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/data/calibration.hpp"
 
 using namespace roachlab;
@@ -63,8 +64,8 @@ TEST(DataCalibration, StepsFromADatasetFollowTheTransitionAlignment) {
     s[state::kSinRoll] = std::sin(0.2);
     s[state::kCosPitch] = std::cos(-0.1);
     s[state::kSinPitch] = std::sin(-0.1);
-    s[state::kCrankRateL] = 2 * M_PI * 5.0;
-    s[state::kCrankRateR] = 2 * M_PI * 6.0;
+    s[state::kCrankRateL] = 2 * roachlab::kPi * 5.0;
+    s[state::kCrankRateR] = 2 * roachlab::kPi * 6.0;
     ds.add_row(0.1 * k, 3, k, 0, s, {4.0 + k, 7.0});
   }
   const std::vector<data::CalibrationStep> all = data::calibration_steps(ds);
@@ -99,7 +100,8 @@ TEST(DataCalibration, WelchPsdOfASinusoidAtABinFrequency) {
   const double fs = 10.0, f0 = 1.25;
   std::vector<double> x;
   for (int i = 0; i < 200; ++i)
-    x.push_back(0.7 + std::sin(2 * M_PI * f0 * i / fs + 0.3));  // offset removed per segment
+    x.push_back(0.7 +
+                std::sin(2 * roachlab::kPi * f0 * i / fs + 0.3));  // offset removed per segment
   const data::YawSpectrum s = data::welch_psd({x}, fs, 32, 8);
   EXPECT_EQ(s.segments, (200u - 32u) / 8u + 1u);
   ASSERT_EQ(s.psd.size(), 17u);
@@ -125,7 +127,7 @@ TEST(DataCalibration, YawSpectrumResamplesJitteredStampsToTheGrid) {
     s.rollout = r;
     s.n = 49;
     s.seed = static_cast<std::uint64_t>(r + 1);
-    auto w = [](double t) { return 0.3 + 0.8 * std::sin(2 * M_PI * 1.25 * t); };
+    auto w = [](double t) { return 0.3 + 0.8 * std::sin(2 * roachlab::kPi * 1.25 * t); };
     add_yaw_rollout(&exact, s, w);
     s.jitter = 0.015;
     add_yaw_rollout(&steps, s, w);
@@ -141,7 +143,7 @@ TEST(DataCalibration, YawSpectrumResamplesJitteredStampsToTheGrid) {
   std::vector<data::CalibrationStep> gap;
   Synth s;
   s.n = 49;
-  add_yaw_rollout(&gap, s, [](double t) { return std::sin(2 * M_PI * 2.5 * t); });
+  add_yaw_rollout(&gap, s, [](double t) { return std::sin(2 * roachlab::kPi * 2.5 * t); });
   gap.erase(gap.begin() + 25);
   gap[25].interval = data::kCalibrationNaN;  // its previous step is gone
   gap[25].yaw_rate = data::kCalibrationNaN;
@@ -246,8 +248,8 @@ TEST(DataCalibration, OscillationIsTheRmsAboutTheRolloutMeanPerCommandBin) {
       data::CalibrationStep c = step_at(r, k, 0.1 * k);
       c.cmd_left = cmd - 0.5;
       c.cmd_right = cmd + 0.5;
-      c.roll = (r == 0 ? 0.1 : -0.2) + amp * std::sin(M_PI / 2 * k);
-      c.pitch = 0.3 + 0.5 * amp * std::cos(M_PI / 2 * k);
+      c.roll = (r == 0 ? 0.1 : -0.2) + amp * std::sin(roachlab::kPi / 2 * k);
+      c.pitch = 0.3 + 0.5 * amp * std::cos(roachlab::kPi / 2 * k);
       steps.push_back(c);
     }
   }
@@ -268,7 +270,7 @@ TEST(DataCalibration, CellsBundleEveryFigure) {
   std::vector<data::CalibrationStep> steps;
   Synth s;
   s.n = 49;
-  add_yaw_rollout(&steps, s, [](double t) { return std::sin(2 * M_PI * 1.25 * t); });
+  add_yaw_rollout(&steps, s, [](double t) { return std::sin(2 * roachlab::kPi * 1.25 * t); });
   for (auto& c : steps) {
     c.cmd_left = 5.0;
     c.cmd_right = 5.1;

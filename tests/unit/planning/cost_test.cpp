@@ -2,13 +2,14 @@
 
 #include <cmath>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/cost.hpp"
 
 namespace rp = roachlab::planning;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 const rp::CostWeights kW{50.0, 10.0, 5.0};
 
 // One candidate per entry of `ys`, walking x = 0.1, 0.2, ... with heading yaw.

@@ -5,12 +5,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/planning/paths.hpp"
 
 namespace rp = roachlab::planning;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 }
 
 TEST(PlanningPaths, PaperWaypointsInTheStartFrame) {

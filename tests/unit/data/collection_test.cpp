@@ -5,6 +5,7 @@
 #include <mutex>
 #include <set>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/data/collection.hpp"
 
 using namespace roachlab;
@@ -56,7 +57,7 @@ TEST(DataRandomPolicy, SteersBackOutsideTheCircle) {
   // left slow in [min, min + band], right fast in [max - band, max].
   for (int i = 0; i < 1000; ++i) {
     int steering = 0;
-    const state::Action a = policy.next(at(1.0, 0.0, M_PI / 2), &steering);
+    const state::Action a = policy.next(at(1.0, 0.0, roachlab::kPi / 2), &steering);
     ASSERT_EQ(steering, +1);
     ASSERT_GE(a[0], 2.0);
     ASSERT_LE(a[0], 2.0 + band);
@@ -66,7 +67,7 @@ TEST(DataRandomPolicy, SteersBackOutsideTheCircle) {
   // Facing -y at the same place: the centre is to the right -> mirrored.
   for (int i = 0; i < 1000; ++i) {
     int steering = 0;
-    const state::Action a = policy.next(at(1.0, 0.0, -M_PI / 2), &steering);
+    const state::Action a = policy.next(at(1.0, 0.0, -roachlab::kPi / 2), &steering);
     ASSERT_EQ(steering, -1);
     ASSERT_GE(a[0], 9.0 - band);
     ASSERT_LE(a[1], 2.0 + band);
@@ -84,14 +85,14 @@ TEST(DataTelemetryToSample, UnwrapsCountersAndScales) {
   raw.vBatt = 930;
   raw.time_us = 1000000;
   state::TelemetrySample a = conv.convert(raw);
-  EXPECT_NEAR(a.crank_right_rad, -2 * M_PI, 1e-12);
-  EXPECT_NEAR(a.gyro_z, 10 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(a.crank_right_rad, -2 * roachlab::kPi, 1e-12);
+  EXPECT_NEAR(a.gyro_z, 10 * roachlab::kPi / 180, 1e-12);
   EXPECT_NEAR(a.bemf_left_v, 3.3, 1e-12);
   EXPECT_NEAR(a.battery_v, 4.2, 1e-12);
   EXPECT_DOUBLE_EQ(a.t, 1.0);
   raw.posL = static_cast<std::int32_t>(2147483000u + 65536u * 2u);  // wrapped past INT32_MAX
   const state::TelemetrySample b = conv.convert(raw);
-  EXPECT_NEAR(b.crank_left_rad - a.crank_left_rad, 4 * M_PI, 1e-9);
+  EXPECT_NEAR(b.crank_left_rad - a.crank_left_rad, 4 * roachlab::kPi, 1e-9);
 }
 
 TEST(DataCollection, LockstepRolloutsAreConsistentAndThreadIndependent) {
@@ -161,7 +162,7 @@ TEST(DataCollection, LockstepRolloutsAreConsistentAndThreadIndependent) {
     double sum_ratio = 0;
     int n = 0;
     for (std::size_t i = r.begin + 5; i < r.end; ++i) {
-      sum_ratio += two.states[i][state::kCrankRateL] / (2 * M_PI * two.actions[i - 1][0]);
+      sum_ratio += two.states[i][state::kCrankRateL] / (2 * roachlab::kPi * two.actions[i - 1][0]);
       ++n;
     }
     EXPECT_GT(sum_ratio / n, 0.6);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "new_counter.hpp"
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/planning/mpc.hpp"
 #include "unicycle_model.hpp"
@@ -23,7 +24,7 @@ using planning_test::UnicycleModel;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 // The paper's random-shooting MPC (sampler "rs") on the analytic unicycle.
 rp::SamplingMpc unicycle_mpc(rp::MpcSettings s = {}, UnicycleModel** raw = nullptr) {

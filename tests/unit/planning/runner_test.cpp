@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/learning/training.hpp"
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/mpc.hpp"
@@ -13,7 +14,7 @@ namespace sim = roachlab::sim;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using roachlab::kPi;
 
 // Holds one action (open loop), for comparisons.
 class ConstantController final : public rp::Controller {

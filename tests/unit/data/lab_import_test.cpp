@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "roachlab/core/robot_constants.hpp"
 #include "roachlab/data/lab_import.hpp"
 #include "shared_data.hpp"
 
@@ -116,13 +117,13 @@ TEST(DataLabImport, OneRowByHand) {
   const state::Euler e = state::euler_zyx(0.0916799, 0.0929167, 0.1995656, -0.9711514);
   EXPECT_NEAR(s[state::kCosYaw], std::cos(e.yaw), 1e-12);
   EXPECT_NEAR(s[state::kSinRoll], std::sin(e.roll), 1e-12);
-  const double rad_per_count = 2 * M_PI / 65536;
+  const double rad_per_count = 2 * roachlab::kPi / 65536;
   EXPECT_NEAR(s[state::kCosCrankL], std::cos(395380 * rad_per_count), 1e-12);
   EXPECT_NEAR(s[state::kSinCrankR], std::sin(356544 * rad_per_count), 1e-12);
   EXPECT_NEAR(s[state::kCrankRateL], (395380 - 354432) * rad_per_count / (0.942876 - 0.831259),
               1e-9);
-  EXPECT_NEAR(s[state::kWx], 8496 / 16.4 * M_PI / 180, 1e-12);
-  EXPECT_NEAR(s[state::kWz], -731 / 16.4 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(s[state::kWx], 8496 / 16.4 * roachlab::kPi / 180, 1e-12);
+  EXPECT_NEAR(s[state::kWz], -731 / 16.4 * roachlab::kPi / 180, 1e-12);
   EXPECT_NEAR(s[state::kBemfR], -79 * 3.3 / 1024, 1e-12);
   EXPECT_NEAR(s[state::kVbat], 905 * 4.2 / 930, 1e-12);
   EXPECT_DOUBLE_EQ(ds.actions[row][0], 290.0 / 65.536);  // trunc(290.8169)
@@ -156,8 +157,8 @@ TEST(DataLabImport, ActionActsDuringTheNextInterval) {
       const double a = ds.actions[i][static_cast<std::size_t>(side)];
       if (a < 1.0)
         continue;
-      const double f_next =
-          ds.states[i + 1][static_cast<std::size_t>(state::kCrankRateL + side)] / (2 * M_PI);
+      const double f_next = ds.states[i + 1][static_cast<std::size_t>(state::kCrankRateL + side)] /
+                            (2 * roachlab::kPi);
       ratio_next.push_back(f_next / a);
     }
   }
