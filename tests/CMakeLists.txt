@@ -2,7 +2,7 @@ include(RoachlabTesting)
 
 add_library(roachlab_test_support STATIC support/shared_data.cpp support/process.cpp)
 target_include_directories(roachlab_test_support PUBLIC support)
-target_link_libraries(roachlab_test_support PUBLIC roachlab_idl)
+target_link_libraries(roachlab_test_support PUBLIC roachlab_idl roachlab_core_headers)
 target_compile_definitions(roachlab_test_support
   PRIVATE ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")
 target_link_libraries(roachlab_test_support PRIVATE roachlab_warnings)

@@ -9,4 +9,4 @@ add_library(roachlab_sim STATIC
   src/terrain.cpp)
 add_library(roachlab::sim ALIAS roachlab_sim)
 target_include_directories(roachlab_sim PUBLIC include PRIVATE src)
-target_link_libraries(roachlab_sim PRIVATE roachlab_core roachlab_warnings mujoco::mujoco)
+target_link_libraries(roachlab_sim PUBLIC roachlab_core_headers PRIVATE roachlab_core roachlab_warnings mujoco::mujoco)
