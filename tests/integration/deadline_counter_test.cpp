@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "loopback_config.hpp"
 #include "roachlab/dds/participant.hpp"
 #include "roachlab/dds/topics.hpp"
 
@@ -14,13 +15,7 @@ namespace {
 using namespace std::chrono_literals;
 
 roachlab::dds::ParticipantConfig config(const std::string& service) {
-  roachlab::dds::ParticipantConfig cfg;
-  cfg.service = service;
-  cfg.host = "hostA";
-  cfg.domain_id = 124;
-  cfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  cfg.transport = "loopback";
-  return cfg;
+  return roachlab::test::loopback_config(service, 124, ROACHLAB_QOS_FILE_PATH, "hostA");
 }
 
 roach::MotorCommand command(int i) {

@@ -9,17 +9,13 @@
 #include <mutex>
 #include <thread>
 
+#include "loopback_config.hpp"
+
 namespace {
 using namespace std::chrono_literals;
 
 roachlab::dds::ParticipantConfig config(const std::string& service) {
-  roachlab::dds::ParticipantConfig cfg;
-  cfg.service = service;
-  cfg.host = "hostA";
-  cfg.domain_id = 125;
-  cfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  cfg.transport = "loopback";
-  return cfg;
+  return roachlab::test::loopback_config(service, 125, ROACHLAB_QOS_FILE_PATH, "hostA");
 }
 
 struct Inbox {

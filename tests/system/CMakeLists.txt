@@ -3,7 +3,7 @@ add_library(roachlab_system_harness STATIC harness.cpp)
 target_include_directories(roachlab_system_harness PUBLIC .)
 target_compile_definitions(roachlab_system_harness PRIVATE
   ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")
-target_link_libraries(roachlab_system_harness PUBLIC roachlab_dds GTest::gtest
+target_link_libraries(roachlab_system_harness PUBLIC roachlab_dds roachlab_test_support GTest::gtest
                                               PRIVATE roachlab_warnings)
 
 # roachlab_system_test(<name> SOURCE <file> LIBS ... BINARIES <TARGET>=<MACRO> ...)

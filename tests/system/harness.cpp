@@ -2,16 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "loopback_config.hpp"
+
 namespace roachlab::test {
 
 dds::ParticipantConfig loopback_config(const std::string& service, int domain) {
-  dds::ParticipantConfig cfg;
-  cfg.service = service;
-  cfg.host = "test";
-  cfg.domain_id = domain;
-  cfg.qos_file = ROACHLAB_QOS_FILE_PATH;
-  cfg.transport = "loopback";
-  return cfg;
+  return loopback_config(service, domain, ROACHLAB_QOS_FILE_PATH);
 }
 
 std::vector<std::string> service_argv(std::vector<std::string> args, int domain) {
