@@ -199,14 +199,20 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     verbs.push_back(
         {cmd, [data_dirs, kind, out, ts, noise, weights] {
            ts->output_weights = data::parse_output_weights(*weights);
-           data::Dataset ds = data::load_dataset(data_dirs->front());
-           for (std::size_t i = 1; i < data_dirs->size(); ++i) {
-             const auto more = data::load_dataset((*data_dirs)[i]);
-             for (std::size_t r = 0; r < more.size(); ++r) {
-               ds.add_row(more.t[r], more.rollout[r] + 1000000 * static_cast<int>(i), more.step[r],
-                          more.terrain[r], more.states[r], more.actions[r],
-                          more.info.feature_dim > 0 ? more.features_of(r) : nullptr);
-             }
+           // Several --data folders: the library joins them (same features, terrains and
+           // period, or a clear error; each folder's rollouts renumbered after the previous).
+           std::vector<data::Dataset> parts;
+           for (const std::string& dir : *data_dirs)
+             parts.push_back(data::load_dataset(dir));
+           std::vector<const data::Dataset*> ptrs;
+           for (const auto& p : parts)
+             ptrs.push_back(&p);
+           data::Dataset ds;
+           try {
+             ds = data::join_datasets(ptrs);
+           } catch (const std::invalid_argument& e) {
+             throw std::invalid_argument("--data: " + std::string(e.what()) +
+                                         " (part k is the k-th --data folder, from 0)");
            }
            const data::ModelKindEntry& entry = data::model_kind(*kind);
            std::unique_ptr<learning::DynamicsModel> model;

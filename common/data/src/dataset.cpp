@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <unordered_set>
@@ -629,7 +630,11 @@ Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids)
   return out;
 }
 
-Dataset concat_datasets(const std::vector<const Dataset*>& parts) {
+namespace {
+
+// concat_datasets / join_datasets: with `renumber`, part k's rollout ids are shifted past every
+// id used so far instead of having to be distinct.
+Dataset concat_parts(const std::vector<const Dataset*>& parts, bool renumber) {
   Dataset out;
   if (parts.empty())
     return out;
@@ -647,23 +652,43 @@ Dataset concat_datasets(const std::vector<const Dataset*>& parts) {
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const Dataset& d = *parts[k];
     const DatasetInfo& a = parts.front()->info;
+    const char* what = renumber ? "join_datasets" : "concat_datasets";
     if (d.info.feature_dim != a.feature_dim || d.info.feature_extractor != a.feature_extractor ||
         d.info.terrain_names != a.terrain_names || d.info.control_period != a.control_period)
-      throw std::invalid_argument("concat_datasets: part " + std::to_string(k) +
+      throw std::invalid_argument(std::string(what) + ": part " + std::to_string(k) +
                                   " differs from part 0 in features, terrain names or period");
-    for (const std::int32_t id : rollout_ids(d))
-      if (!seen.insert(id).second)
-        throw std::invalid_argument("concat_datasets: rollout " + std::to_string(id) +
+    const std::vector<std::int32_t> ids = rollout_ids(d);
+    std::int64_t shift = 0;
+    if (renumber && !seen.empty() && !ids.empty()) {
+      const std::int32_t used = *std::max_element(seen.begin(), seen.end());
+      shift = static_cast<std::int64_t>(used) + 1 - ids.front();
+      if (static_cast<std::int64_t>(ids.back()) + shift > std::numeric_limits<std::int32_t>::max())
+        throw std::invalid_argument(std::string(what) + ": too many rollout ids to renumber");
+    }
+    auto id_of = [shift](std::int32_t id) { return static_cast<std::int32_t>(id + shift); };
+    for (const std::int32_t id : ids)
+      if (!seen.insert(id_of(id)).second)
+        throw std::invalid_argument(std::string(what) + ": rollout " + std::to_string(id) +
                                     " appears in two parts");
     for (const auto& [id, name] : d.info.rollout_names)
-      out.info.rollout_names[id] = name;
+      out.info.rollout_names[id_of(id)] = name;
     if (!d.info.source.empty())
       out.info.source += (out.info.source.empty() ? "" : "; ") + d.info.source;
     for (std::size_t i = 0; i < d.size(); ++i)
-      out.add_row(d.t[i], d.rollout[i], d.step[i], d.terrain[i], d.states[i], d.actions[i],
+      out.add_row(d.t[i], id_of(d.rollout[i]), d.step[i], d.terrain[i], d.states[i], d.actions[i],
                   d.features_of(i));
   }
   return out;
+}
+
+}  // namespace
+
+Dataset concat_datasets(const std::vector<const Dataset*>& parts) {
+  return concat_parts(parts, false);
+}
+
+Dataset join_datasets(const std::vector<const Dataset*>& parts) {
+  return concat_parts(parts, true);
 }
 
 std::vector<std::string> field_names(int feature_dim) {

@@ -1,5 +1,7 @@
 // The on-disk data set: round trips, external readability with numpy, crash safety of the live
 // writer, and a clear error for each kind of damaged file.
+#include "roachlab/data/dataset.hpp"
+
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <sys/mount.h>
@@ -14,7 +16,6 @@
 #include <sstream>
 
 #include "process.hpp"
-#include "roachlab/data/dataset.hpp"
 
 namespace fs = std::filesystem;
 using namespace roachlab;
@@ -408,3 +409,33 @@ TEST(DataDataset, BadLabelInFileIsRejected) {
   write_text(npy, bytes);
   expect_load_error(dir.path(), Reason::kBadValue, npy, "row 1: terrain label 9 outside [-1, 4)");
 }
+
+namespace {
+
+// Two independently recorded data sets share rollout ids (100, 101, ...): concat refuses them,
+// join renumbers the second after the first, keeps rows, order and names; mismatched features
+// are refused by both.
+TEST(DataDataset, JoinRenumbersRepeatedRolloutIdsAndConcatRefusesThem) {
+  const Dataset a = make_dataset(2, 3, 0);  // ids 100, 101
+  const Dataset b = make_dataset(3, 2, 0);  // ids 100, 101, 102
+  EXPECT_THROW(roachlab::data::concat_datasets({&a, &b}), std::invalid_argument);
+  const Dataset j = roachlab::data::join_datasets({&a, &b});
+  ASSERT_EQ(j.size(), a.size() + b.size());
+  EXPECT_EQ(roachlab::data::rollout_ids(j), (std::vector<std::int32_t>{100, 101, 102, 103, 104}));
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const std::size_t r = a.size() + i;
+    EXPECT_EQ(j.rollout[r], b.rollout[i] + 2);
+    EXPECT_EQ(j.step[r], b.step[i]);
+    EXPECT_EQ(j.states[r], b.states[i]);
+    EXPECT_EQ(j.actions[r], b.actions[i]);
+  }
+  EXPECT_EQ(j.info.rollout_names.at(101), "session/1");  // from a
+  EXPECT_EQ(j.info.rollout_names.at(102), "session/0");  // b's 100
+  EXPECT_EQ(j.info.rollout_names.at(104), "session/2");  // b's 102
+  EXPECT_EQ(roachlab::data::transition_rows(j).size(),
+            roachlab::data::transition_rows(a).size() + roachlab::data::transition_rows(b).size());
+  const Dataset f = make_dataset(1, 2, 4);
+  EXPECT_THROW(roachlab::data::join_datasets({&a, &f}), std::invalid_argument);
+}
+
+}  // namespace

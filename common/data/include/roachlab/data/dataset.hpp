@@ -133,6 +133,10 @@ Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids)
 // terrain_names and control_period, and no rollout id may appear in two of them
 // (std::invalid_argument otherwise). Sources are joined with "; ".
 Dataset concat_datasets(const std::vector<const Dataset*>& parts);
+// The same, for data sets recorded independently (whose rollout ids may repeat, such as two
+// `roachlab collect` runs): part k's rollouts get new ids after every id of parts 0..k-1, in the
+// same order, names kept. The other checks of concat_datasets apply.
+Dataset join_datasets(const std::vector<const Dataset*>& parts);
 
 // NPY field names in file order ("t", "rollout", "step", "terrain", "s_x", ..., "f_<F-1>").
 std::vector<std::string> field_names(int feature_dim);
