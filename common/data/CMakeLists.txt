@@ -8,10 +8,15 @@ add_library(roachlab_data STATIC
   src/calibration.cpp
   src/collection.cpp
   src/dataset.cpp
+  src/dataset_files.cpp
+  src/dataset_meta.cpp
+  src/dataset_writer.cpp
+  src/durable_files.cpp
   src/evaluation.cpp
   src/json.cpp
   src/lab_import.cpp
   src/model_kinds.cpp
+  src/npy_format.cpp
   src/training_data.cpp
   src/transfer.cpp)
 add_library(roachlab::data ALIAS roachlab_data)
