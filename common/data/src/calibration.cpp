@@ -17,8 +17,8 @@ bool consecutive(const CalibrationStep& a, const CalibrationStep& b) {
   return a.rollout == b.rollout && b.step == a.step + 1;
 }
 
-// Least squares y = X b through the normal equations (p <= 4 here), Gaussian elimination with
-// partial pivoting; NaNs when the system is singular.
+}  // namespace
+
 std::vector<double> least_squares(const std::vector<std::vector<double>>& x,
                                   const std::vector<double>& y, std::size_t p) {
   std::vector<std::vector<double>> a(p, std::vector<double>(p + 1, 0.0));
@@ -53,8 +53,6 @@ std::vector<double> least_squares(const std::vector<std::vector<double>>& x,
     b[i] = a[i][p] / a[i][i];
   return b;
 }
-
-}  // namespace
 
 std::vector<CalibrationStep> calibration_steps(const Dataset& ds, int first_step) {
   std::vector<CalibrationStep> out;

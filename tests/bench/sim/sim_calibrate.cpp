@@ -307,37 +307,9 @@ double quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-// Least squares y = X b (small normal equations, Gaussian elimination).
+// Least squares y = X b: the calibration library's solver (the new cells use the same).
 std::vector<double> lstsq(const std::vector<std::vector<double>>& x, const std::vector<double>& y) {
-  const std::size_t p = x.empty() ? 0 : x[0].size();
-  std::vector<std::vector<double>> a(p, std::vector<double>(p + 1, 0.0));
-  for (std::size_t r = 0; r < x.size(); ++r) {
-    for (std::size_t i = 0; i < p; ++i) {
-      for (std::size_t j = 0; j < p; ++j)
-        a[i][j] += x[r][i] * x[r][j];
-      a[i][p] += x[r][i] * y[r];
-    }
-  }
-  for (std::size_t c = 0; c < p; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < p; ++r)
-      if (std::abs(a[r][c]) > std::abs(a[piv][c]))
-        piv = r;
-    std::swap(a[c], a[piv]);
-    if (std::abs(a[c][c]) < 1e-12)
-      return std::vector<double>(p, kNaN);
-    for (std::size_t r = 0; r < p; ++r) {
-      if (r == c)
-        continue;
-      const double f = a[r][c] / a[c][c];
-      for (std::size_t k = c; k <= p; ++k)
-        a[r][k] -= f * a[c][k];
-    }
-  }
-  std::vector<double> b(p);
-  for (std::size_t i = 0; i < p; ++i)
-    b[i] = a[i][p] / a[i][i];
-  return b;
+  return rd::least_squares(x, y, x.empty() ? 0 : x[0].size());
 }
 
 std::string num(double v, int prec = 3) {

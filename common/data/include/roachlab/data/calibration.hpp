@@ -121,4 +121,9 @@ struct CalibrationCells {
 CalibrationCells calibration_cells(const std::vector<CalibrationStep>& steps,
                                    const CalibrationSettings& settings = {});
 
+// Least squares y = X b over the first p columns of each row of x, through the normal equations
+// (small p), Gaussian elimination with partial pivoting; NaNs when the system is singular.
+std::vector<double> least_squares(const std::vector<std::vector<double>>& x,
+                                  const std::vector<double>& y, std::size_t p);
+
 }  // namespace roachlab::data
