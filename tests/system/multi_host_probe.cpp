@@ -8,6 +8,7 @@
 // Test tool, not a service.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -95,23 +96,45 @@ int main(int argc, char** argv) {
     int rc = 0;
     if (!pid_file.empty()) {
       // Walking steadily for 1 s first, so the stop is the failsafe's and not a planner pause.
-      auto walking_since = Clock::time_point{};
+      // "Steadily" is judged over the last second of ground truth: the mean leg rate above the
+      // lowest setpoint and no sample at a standstill. The instantaneous crank rate swings
+      // within a stride and while MPPI changes rates, so a single sample below kWalking is not
+      // a pause (a run at 2-3 rev/s failed that stricter test while walking at 20 rad/s).
       roach::SimGroundTruth t;
+      bool steady = false;
+      double window_mean = 0, window_min = 0;
       while (Clock::now() < give_up && !app.stop_requested()) {
         truth.latest(t);
-        if (leg_rate(t) > kWalking) {
-          if (walking_since == Clock::time_point{})
-            walking_since = Clock::now();
-          if (Clock::now() - walking_since > 1s)
+        // Ground truth comes at up to a few hundred Hz: the last 1000 samples cover a second.
+        const std::size_t have = truth.size();
+        const auto all = truth.since(have > 1000 ? have - 1000 : 0);
+        if (!all.empty()) {
+          const std::int64_t end_ns = all.back().stamp_ns();
+          double sum = 0, lowest = 1e9;
+          std::size_t n = 0;
+          std::int64_t first_ns = end_ns;
+          for (auto it = all.rbegin(); it != all.rend() && end_ns - it->stamp_ns() <= 1'000'000'000;
+               ++it) {
+            sum += leg_rate(*it);
+            lowest = std::min(lowest, leg_rate(*it));
+            first_ns = it->stamp_ns();
+            ++n;
+          }
+          window_mean = n ? sum / static_cast<double>(n) : 0;
+          window_min = n ? lowest : 0;
+          // The window must really span (nearly) a second of samples.
+          if (end_ns - first_ns >= 900'000'000 && window_mean > kWalking && window_min > kStopped) {
+            steady = true;
             break;
-        } else {
-          walking_since = {};
+          }
         }
-        std::this_thread::sleep_for(5ms);
+        std::this_thread::sleep_for(10ms);
       }
-      if (walking_since == Clock::time_point{} || Clock::now() - walking_since <= 1s) {
-        std::fprintf(stderr, "multi_host_probe: the legs never turned steadily (rate %.1f rad/s)\n",
-                     leg_rate(t));
+      if (!steady) {
+        std::fprintf(stderr,
+                     "multi_host_probe: the legs never turned steadily for 1 s (last second: mean "
+                     "%.1f rad/s, min %.1f rad/s; needs mean > %.0f, min > %.0f)\n",
+                     window_mean, window_min, kWalking, kStopped);
         return 4;
       }
       long pid = 0;
