@@ -125,6 +125,11 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--threads", o->threads, "Worker threads")
         ->check(roachlab::cli_checks::Range(1, 64))
         ->capture_default_str();
+    cmd->add_option("--command-delay", o->command_delay,
+                    "Delay from the state sample to the robot acting on the command [s]; the "
+                    "default is the paper's lab's, calibrated (docs/simulator.md)")
+        ->check(roachlab::cli_checks::Range(0.0, 0.099))
+        ->capture_default_str();
     cmd->add_option("--min-rate", o->policy.min_rev_s, "Lowest setpoint [rev/s]")
         ->capture_default_str();
     cmd->add_option("--max-rate", o->policy.max_rev_s, "Highest setpoint [rev/s]")

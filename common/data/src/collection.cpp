@@ -84,11 +84,13 @@ RolloutResult run_rollout(sim::Simulator& sim, const CollectionSettings& cs, std
     const state::Action a =
         replay ? (*replay)[static_cast<std::size_t>(step)] : policy.next(*s, &steering);
     out.steered += steering != 0 ? 1 : 0;
-    sim.set_velocity_setpoint(planning::setpoint_counts_per_ms(a[0]),
-                              planning::setpoint_counts_per_ms(a[1]));
     out.rows.add_row(g.time - t0, id, step, static_cast<std::int32_t>(g.terrain), *s, a,
                      features.empty() ? nullptr : features.data());
-    sim.advance(cs.control_period);
+    if (cs.command_delay > 0.0)
+      sim.advance(cs.command_delay);  // the previous setpoints still run
+    sim.set_velocity_setpoint(planning::setpoint_counts_per_ms(a[0]),
+                              planning::setpoint_counts_per_ms(a[1]));
+    sim.advance(cs.control_period - cs.command_delay);
   }
   if (sim.ground_truth().diverged)
     out.diverged = true;
@@ -134,6 +136,8 @@ state::Action RandomPolicy::next(const state::State& s, int* steering) {
 Dataset collect(const CollectionSettings& cs, CollectionReport* report) {
   if (cs.steps < 1 || cs.threads < 1 || !(cs.control_period > 0) || cs.start_radius < 0)
     throw std::invalid_argument("collect: need steps >= 1, threads >= 1, period > 0");
+  if (!(cs.command_delay >= 0.0) || !(cs.command_delay < cs.control_period))
+    throw std::invalid_argument("collect: command_delay must be in [0, control_period)");
   if (cs.feature_dim < 0 || cs.feature_dim > kMaxFeatureDim || (cs.feature_dim > 0 && !cs.features))
     throw std::invalid_argument("collect: feature_dim > 0 needs a feature callback");
   RandomPolicy check(cs.policy, 0);  // validates the policy settings

@@ -412,7 +412,11 @@ struct Simulator::Impl {
       yaw_disturbance +=
           -a * yaw_disturbance + rp.yaw_disturbance * std::sqrt(2.0 * a) * rng.normal();
     }
-    d->xfrc_applied[6 * torso_body + 5] = rp.yaw_bias_torque + yaw_disturbance;
+    // The drift torque of the terrain under the torso (arena params: nominal, per terrain).
+    const mjtNum* q = d->qpos + root_qpos;
+    const double drift =
+        cfg.arena.params[static_cast<std::size_t>(cfg.arena.terrain_at(q[0], q[1]))].drift_torque;
+    d->xfrc_applied[6 * torso_body + 5] = rp.yaw_bias_torque + drift + yaw_disturbance;
     for (int i = 0; i < substeps; ++i) {
       mj_step(m, d);
     }

@@ -42,17 +42,23 @@ TerrainParams default_terrain_params(Terrain t) {
       p.solimp_d0 = 0.9;
       p.solimp_dwidth = 0.95;
       p.solimp_width = 0.001;
+      p.drift_torque = 0.00036;
       break;
     case Terrain::kStyrofoam:  // hard and slippery
-      p.friction = 0.35;
+      // 0.5 (was 0.35): with the lab's command delay the slipperier foam gave 0.61x of the real
+      // speed-per-Hz slope under the real command sequences (calibration cell e).
+      p.friction = 0.5;
       p.solref_timeconst = 0.003;
       p.solref_dampratio = 1.0;
       p.solimp_d0 = 0.95;
       p.solimp_dwidth = 0.99;
       p.solimp_width = 0.001;
+      p.drift_torque = 0.00023;
       break;
     case Terrain::kGravel:  // bumpy height field of loose stones (they shift: moderate friction)
-      p.friction = 0.5;
+      // 0.6 (was 0.5): with the lab's command delay 0.5 gave 0.66-0.70x of the real
+      // speed-per-Hz slope under the real command sequences (calibration cell e).
+      p.friction = 0.6;
       p.solref_timeconst = 0.004;
       p.solref_dampratio = 1.0;
       p.solimp_d0 = 0.9;
@@ -60,14 +66,20 @@ TerrainParams default_terrain_params(Terrain t) {
       p.solimp_width = 0.001;
       p.roughness = 0.011;
       p.roughness_grid = 0.016;
+      p.drift_torque = 0.0001;
       break;
-    case Terrain::kTurf:  // soft, damped, the feet sink in (about 2 mm at rest)
-      p.friction = 0.35;
-      p.solref_timeconst = 0.08;
+    case Terrain::kTurf:  // soft, damped, the feet sink in
+      // 0.4 (was 0.35): as for gravel, 0.35 gave 0.69-0.71x of the real speed-per-Hz slope (0.45
+      // made the 5-6 Hz speed bin 1.51x).
+      p.friction = 0.4;
+      // 30 ms (was 80 ms): the softer contact damped the body's pitching to 0.16-0.27x of the
+      // real robot's under the real command sequences (calibration cell a).
+      p.solref_timeconst = 0.03;
       p.solref_dampratio = 0.8;
       p.solimp_d0 = 0.6;
       p.solimp_dwidth = 0.9;
       p.solimp_width = 0.006;
+      p.drift_torque = 0.00005;
       break;
   }
   return p;

@@ -206,7 +206,7 @@ struct Uniform {  // the policy's own random stream (xorshift)
 };
 
 std::vector<Transition> run_terrain(rs::Terrain t, const rs::SimConfig& base, int rollouts,
-                                    std::uint64_t seed) {
+                                    std::uint64_t seed, double command_delay) {
   const Real& real = real_for(t);
   rs::SimConfig cfg = base;
   cfg.arena.cells = {t};
@@ -242,16 +242,18 @@ std::vector<Transition> run_terrain(rs::Terrain t, const rs::SimConfig& base, in
       }
       const auto il = static_cast<std::int32_t>(cmd[0]);  // pack('hh') truncates
       const auto ir = static_cast<std::int32_t>(cmd[1]);
+      const rs::RobotTelemetry tel = sim.telemetry();
+      const rs::GroundTruth g = sim.ground_truth();
+      rows.push_back({il / rs::kCountsPerMsPerHz, ir / rs::kCountsPerMsPerHz, g.position[0],
+                      g.position[1], g.yaw, tel.posL, tel.posR, tel.gyroZ, tel.vBatt});
+      // The command reaches the robot command_delay after the state was sampled.
+      sim.advance(command_delay);
       if (step == 0) {
         sim.stop_motors();
       } else {
         sim.set_velocity_setpoint(il, ir);
       }
-      const rs::RobotTelemetry tel = sim.telemetry();
-      const rs::GroundTruth g = sim.ground_truth();
-      rows.push_back({il / rs::kCountsPerMsPerHz, ir / rs::kCountsPerMsPerHz, g.position[0],
-                      g.position[1], g.yaw, tel.posL, tel.posR, tel.gyroZ, tel.vBatt});
-      sim.advance(0.1);
+      sim.advance(0.1 - command_delay);
     }
     for (std::size_t i = 2; i + 1 < rows.size(); ++i) {
       const Row& a = rows[i];
@@ -339,14 +341,11 @@ struct KnownGap {
   const char* metric_prefix;
 };
 constexpr KnownGap kKnownGaps[] = {
-    {"turf", "a. pitch sd"},
+    // The real spectra are nearly flat: the argmax jumps between neighbouring 0.3125 Hz bins.
     {nullptr, "b. yaw-rate PSD peak frequency"},
+    // The twin puts 2-4x the real power into the lowest bins on gravel and turf.
     {"gravel", "b. yaw-rate PSD at the peak"},
     {"turf", "b. yaw-rate PSD at the peak"},
-    {"carpet", "c. crank lag b2"},
-    {"styrofoam", "c. crank lag b2"},
-    {"gravel", "c. crank lag b2"},
-    {nullptr, "d. mean yaw rate"},
 };
 std::string g_cell_terrain;  // terrain of the new-cells table being printed
 
@@ -574,7 +573,7 @@ std::string psd_line(const rd::YawSpectrum& s) {
 }
 
 void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& lab, int rollouts,
-                      std::uint64_t seed, Score* total) {
+                      std::uint64_t seed, double command_delay, Score* total) {
   const std::string terrain = rs::terrain_name(t);
   g_cell_terrain = terrain;
   const rd::LabGroup g = group_for(t);
@@ -598,7 +597,8 @@ void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& l
   cs.rollouts = static_cast<std::size_t>(rollouts);
   cs.steps = 50;
   cs.seed = seed;
-  cs.threads = 1;
+  cs.threads = 2;  // collect's result does not depend on the thread count
+  cs.command_delay = command_delay;
   const std::size_t n_replay = std::min(pool.size(), cs.rollouts);
   for (std::size_t i = 0; i < n_replay; ++i)
     cs.replay.push_back(pool[i * pool.size() / n_replay]->actions);
@@ -696,7 +696,8 @@ void print_transfer_matrix(const char* what, const rd::TransferResult& t,
 }
 
 void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimConfig& base,
-                     const LabLogs& lab, std::uint64_t seed, int epochs, Score* total) {
+                     const LabLogs& lab, std::uint64_t seed, int epochs, double command_delay,
+                     Score* total) {
   std::vector<std::int32_t> labels;
   for (rs::Terrain t : terrains)
     labels.push_back(static_cast<std::int32_t>(t));
@@ -718,8 +719,9 @@ void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimConf
     cs.sim.arena.nx = cs.sim.arena.ny = 1;
     cs.steps = 50;
     cs.seed = seed;
-    cs.threads = 1;
+    cs.threads = 2;  // collect's result does not depend on the thread count
     cs.first_rollout_id = 100000 * (static_cast<std::int32_t>(t) + 1);
+    cs.command_delay = command_delay;
     for (const auto& c : lab.commands) {
       if (!in_group(c.name, rs::terrain_name(t), group_for(t)))
         continue;
@@ -826,6 +828,10 @@ bool apply_setting(rs::SimConfig* c, const std::string& kv) {
       {"turf_dr", &tp[3].solref_dampratio},
       {"turf_width", &tp[3].solimp_width},
       {"turf_d0", &tp[3].solimp_d0},
+      {"carpet_drift", &tp[0].drift_torque},
+      {"styrofoam_drift", &tp[1].drift_torque},
+      {"gravel_drift", &tp[2].drift_torque},
+      {"turf_drift", &tp[3].drift_torque},
       {"gravel_rough", &tp[2].roughness},
       {"gravel_grid", &tp[2].roughness_grid},
   };
@@ -904,6 +910,7 @@ int main(int argc, char** argv) {
   bool do_transfer = false;
   bool check = false;
   int transfer_epochs = 20;
+  double command_delay = rd::kLabCommandDelay;
   std::string lab_dir = std::string(ROACHLAB_SHARED_DIR_DEFAULT) + "/data/velociroach-lab";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -921,6 +928,12 @@ int main(int argc, char** argv) {
       check = true;
     } else if (a == "--transfer-epochs" && i + 1 < argc) {
       transfer_epochs = std::atoi(argv[++i]);
+    } else if (a == "--command-delay" && i + 1 < argc) {
+      command_delay = std::atof(argv[++i]);
+      if (!(command_delay >= 0.0 && command_delay < 0.1)) {
+        std::fprintf(stderr, "--command-delay must be in [0, 0.1) s\n");
+        return 2;
+      }
     } else if (a == "--rollouts" && i + 1 < argc) {
       rollouts = std::atoi(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
@@ -938,7 +951,7 @@ int main(int argc, char** argv) {
       std::printf(
           "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all] [--sweep]"
           " [--cells old|new|all] [--lab DIR] [--transfer [--transfer-epochs E]] [--check]"
-          " [--set key=value ...]\n"
+          " [--command-delay S] [--set key=value ...]\n"
           "Old cells: runs the paper's random policy in roachlab_sim and prints the simulated\n"
           "figures beside the real ones of STATS.md (ratio sim/real).\n"
           "New cells (issue 16): replays N of the real rollouts' command sequences per terrain\n"
@@ -955,14 +968,16 @@ int main(int argc, char** argv) {
           "known gaps (kKnownGaps, docs/simulator.md); the calibration smoke in ctest runs it.\n"
           "--cells picks the old, new or all (default) cells; --sweep prints steady-state speed\n"
           "per held setpoint instead. --set overrides a model parameter (e.g. gravel_mu=0.5,\n"
-          "turf_tc=0.08).\n",
+          "turf_tc=0.08, turf_drift=0.0001). --command-delay: the delay from the state sample\n"
+          "to the robot acting on the command, in seconds (default: the calibrated lab delay,\n"
+          "roachlab::data::kLabCommandDelay).\n",
           lab_dir.c_str());
       return 0;
     } else {
       std::fprintf(stderr,
                    "usage: sim_calibrate [--rollouts N] [--seed S] [--terrain NAME|all]"
                    " [--sweep] [--cells old|new|all] [--lab DIR] [--transfer]"
-                   " [--transfer-epochs E] [--check] [--set key=value]\n");
+                   " [--transfer-epochs E] [--check] [--command-delay S] [--set key=value]\n");
       return 2;
     }
   }
@@ -989,7 +1004,7 @@ int main(int argc, char** argv) {
   if (cells != "new") {
     Score total;
     for (rs::Terrain t : terrains) {
-      report(t, run_terrain(t, cfg, rollouts, seed), &total);
+      report(t, run_terrain(t, cfg, rollouts, seed, command_delay), &total);
     }
     std::printf("\nTOTAL scored cells within 1.5x: %d of %d\n", total.ok, total.ok + total.out);
     failed_cells += total.out;
@@ -1009,13 +1024,13 @@ int main(int argc, char** argv) {
         lab_dir.c_str());
     Score total;
     for (rs::Terrain t : terrains)
-      report_new_cells(t, cfg, lab, rollouts, seed, &total);
+      report_new_cells(t, cfg, lab, rollouts, seed, command_delay, &total);
     if (do_transfer) {
       if (terrains.size() < 2) {
         std::fprintf(stderr, "--transfer needs at least two terrains (--terrain all)\n");
         return 2;
       }
-      report_transfer(terrains, cfg, lab, seed, transfer_epochs, &total);
+      report_transfer(terrains, cfg, lab, seed, transfer_epochs, command_delay, &total);
     }
     std::printf("\nTOTAL NEW scored cells within 1.5x: %d of %d (%d of them known gaps)\n",
                 total.ok, total.ok + total.out + total.gaps, total.gaps);

@@ -199,7 +199,7 @@ TEST(DataCollection, ReplaysGivenCommandSequences) {
   std::vector<state::Action> a, b;
   for (int k = 0; k < 20; ++k) {
     a.push_back({k == 0 ? 0.0 : 3.0 + 0.1 * k, 5.0});
-    b.push_back({k == 0 ? 0.0 : 7.0, k == 0 ? 0.0 : 3.0});
+    b.push_back({k == 0 ? 0.0 : 8.0, k == 0 ? 0.0 : 2.0});
   }
   cs.replay = {a, b};
   const data::Dataset ds = data::collect(cs);
@@ -211,15 +211,59 @@ TEST(DataCollection, ReplaysGivenCommandSequences) {
     for (std::size_t i = ranges[r].begin; i < ranges[r].end; ++i)
       EXPECT_EQ(ds.actions[i], want[i - ranges[r].begin]);
   }
-  // Rollout 1 (left 7, right 3 Hz) turns the robot clockwise.
-  const state::State& s0 = ds.states[ranges[1].begin];
-  const state::State& s1 = ds.states[ranges[1].end - 1];
-  EXPECT_LT(state::wrap_angle(state::yaw_of(s1) - state::yaw_of(s0)), -0.3);
+  // Rollout 1 (left 8, right 2 Hz) turns the robot clockwise (at L - R below about 4 Hz the real
+  // robot's counter-clockwise drift, which the twin has, cancels most of the turn: STATS.md).
+  // (Summed step by step: over 1.9 s it may turn further than half a revolution.)
+  double turned = 0.0;
+  for (std::size_t i = ranges[1].begin + 1; i < ranges[1].end; ++i)
+    turned += state::wrap_angle(state::yaw_of(ds.states[i]) - state::yaw_of(ds.states[i - 1]));
+  EXPECT_LT(turned, -0.3);
   cs.replay = {{}};
   EXPECT_THROW(data::collect(cs), std::invalid_argument);
 }
 
+TEST(DataCollection, CommandDelayKeepsThePreviousActionRunning) {
+  // Standing still, then 6 Hz on both sides: over the first interval after the command the cranks
+  // turn less when the command reaches the robot 50 ms after the state was sampled (the stop
+  // runs for those 50 ms), and afterwards both runs walk at the same rate.
+  auto crank_rates = [](double delay) {
+    data::CollectionSettings cs;
+    cs.rollouts = 1;
+    cs.steps = 12;
+    cs.threads = 1;
+    cs.command_delay = delay;
+    cs.sim.noise.enabled = false;
+    std::vector<state::Action> seq(12, state::Action{6.0, 6.0});
+    seq[0] = seq[1] = state::Action{0.0, 0.0};
+    cs.replay = {seq};
+    const data::Dataset ds = data::collect(cs);
+    std::vector<double> rate;
+    for (std::size_t i = 0; i < ds.size(); ++i)
+      rate.push_back(0.5 * (ds.states[i][state::kCrankRateL] + ds.states[i][state::kCrankRateR]));
+    return rate;  // [rad/s] over the interval ending at each step
+  };
+  const std::vector<double> now = crank_rates(0.0);
+  const std::vector<double> late = crank_rates(0.05);
+  ASSERT_EQ(now.size(), 12u);
+  ASSERT_EQ(late.size(), 12u);
+  const double full = 6.0 * 2.0 * roachlab::kPi;  // [rad/s]
+  // Step 3 reports the interval in which 6 Hz was first commanded (a_2).
+  EXPECT_GT(now[3], 0.4 * full);  // from rest: about 0.58
+  EXPECT_LT(late[3], 0.75 * now[3]);
+  EXPECT_GT(late[3], 0.1 * full);  // the command did act, 50 ms late
+  EXPECT_NEAR(late[10], now[10], 0.15 * full);
+  EXPECT_NEAR(late[10], full, 0.2 * full);
+}
+
 TEST(DataCollection, BadSettingsThrow) {
+  {
+    data::CollectionSettings cs;
+    cs.rollouts = 1;
+    cs.command_delay = 0.1;  // a whole period: the command would never act in its own step
+    EXPECT_THROW(data::collect(cs), std::invalid_argument);
+    cs.command_delay = -0.01;
+    EXPECT_THROW(data::collect(cs), std::invalid_argument);
+  }
   data::CollectionSettings cs;
   cs.rollouts = 1;
   cs.feature_dim = 3;  // no callback

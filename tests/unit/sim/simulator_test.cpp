@@ -111,6 +111,27 @@ TEST(Simulator, TurnsTowardTheSlowerSide) {
   EXPECT_LT(right_slow, -0.3);  // right slower: CW
 }
 
+TEST(Simulator, TerrainDriftTorqueTurnsCounterClockwiseOnlyOnItsTerrain) {
+  // Straight commands: the symmetric twin keeps its heading on average; a carpet drift torque
+  // of 0.5 mN m turns it CCW on carpet, and does nothing where the robot walks on styrofoam.
+  auto yaw_rate = [](rs::Terrain t, double carpet_drift) {
+    rs::SimConfig c = config(t);
+    c.robot.yaw_disturbance = 0.0;
+    c.arena.params[static_cast<std::size_t>(rs::Terrain::kCarpet)].drift_torque = carpet_drift;
+    rs::Simulator sim(c);
+    double sum = 0.0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed)
+      sum += walk(sim, seed, 350, 350, 2.0).yaw_rate / 3.0;
+    return sum;
+  };
+  const double carpet0 = yaw_rate(rs::Terrain::kCarpet, 0.0);
+  const double carpet1 = yaw_rate(rs::Terrain::kCarpet, 0.0005);
+  EXPECT_GT(carpet1 - carpet0, 0.2);  // [rad/s] the sweep in docs/simulator.md: ~0.4
+  const double styro0 = yaw_rate(rs::Terrain::kStyrofoam, 0.0);
+  const double styro1 = yaw_rate(rs::Terrain::kStyrofoam, 0.0005);
+  EXPECT_NEAR(styro1, styro0, 1e-9);  // same seeds, no torque on styrofoam: the same run
+}
+
 TEST(Simulator, StyrofoamAndCarpetRespondDifferently) {
   rs::Simulator carpet(config(rs::Terrain::kCarpet));
   rs::Simulator styro(config(rs::Terrain::kStyrofoam));

@@ -29,6 +29,11 @@ struct TerrainParams {
   // Gravel only: peak-to-peak height of the random height field [m] and its grid spacing [m].
   double roughness = 0.0;
   double roughness_grid = 0.01;
+  // Counter-clockwise body torque [N m] while the torso is over this terrain: the real robot's
+  // drift on straight commands (a left-right asymmetry of the strides whose yaw effect depends on
+  // the ground; STATS.md and calibration cell d), applied about world z. A phenomenological
+  // parameter, calibrated per terrain (docs/simulator.md); 0 = a left-right symmetric robot.
+  double drift_torque = 0.0;
   // Relative per-run variation (uniform +/- this fraction) of friction, solref time constant and
   // roughness.
   double variation = 0.1;
