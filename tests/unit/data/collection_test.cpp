@@ -1,4 +1,6 @@
 // Random policy, telemetry conversion and lockstep collection in the simulator.
+#include "roachlab/data/collection.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include <set>
 
 #include "roachlab/core/robot_constants.hpp"
-#include "roachlab/data/collection.hpp"
 
 using namespace roachlab;
 

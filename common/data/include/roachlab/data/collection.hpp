@@ -68,9 +68,9 @@ struct RolloutStart {
 
 // [s] The delay from sampling the state to the robot acting on the command decided from it, in
 // the paper's lab as the real logs show it: with it the twin's crank response to the previous
-// command (calibration cell c, lag b2) matches the real robot on all four terrains (0 ms: 0.31-0.68x
-// of the real b2; 18 ms: 0.70-1.39x; docs/simulator.md). The live roachlab stack measures 17-24 ms
-// (p50) for the same path.
+// command (calibration cell c, lag b2) matches the real robot on all four terrains (0 ms:
+// 0.31-0.68x of the real b2; 18 ms: 0.70-1.39x; docs/simulator.md). The live roachlab stack
+// measures 17-24 ms (p50) for the same path.
 inline constexpr double kLabCommandDelay = 0.018;
 
 struct CollectionSettings {
@@ -84,7 +84,7 @@ struct CollectionSettings {
   // action keeps running, as in the lab and in planning::RunnerSettings::command_delay. 0 = the
   // idealised lockstep (the command acts at the instant the state was sampled).
   double command_delay = kLabCommandDelay;
-  double start_radius = 0.8;    // [m] start positions: uniform in this disc
+  double start_radius = 0.8;  // [m] start positions: uniform in this disc
   std::uint64_t seed = 1;
   std::int32_t first_rollout_id = 0;
   int threads = 2;
