@@ -41,11 +41,14 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
   auto* cmd = app.add_subcommand(
       "experiments",
       "Reproduce the paper's experiments in the lockstep simulator (collect, train, run "
-      "Fig. 5, Table I, Table II, Fig. 7) and write the report: report.md, results.csv, PNGs");
+      "Fig. 5, Table I, Table II, Fig. 7, the planner and latency tables, mixed terrain) and write "
+      "the report: report.md, results.csv, PNGs");
   cmd->add_flag("--smoke", o->smoke, "Small configuration for CI (2 runs per cell, tiny data)");
   cmd->add_option("--out", o->out, "Report folder")->capture_default_str();
-  cmd->add_option("--only", o->only, "Experiments to run: fig5, table1, table2, fig7 (repeat)")
-      ->check(CLI::IsMember({"fig5", "table1", "table2", "fig7"}));
+  cmd->add_option("--only", o->only,
+                  "Experiments to run: fig5, table1, table2, fig7, planners, latency, mixed "
+                  "(repeat)")
+      ->check(CLI::IsMember({"fig5", "table1", "table2", "fig7", "planners", "latency", "mixed"}));
   cmd->add_option("--runs", o->runs, "Runs per cell (default 10; smoke 2)")
       ->check(roachlab::cli_checks::Range(1, 1000));
   cmd->add_option("--threads", o->threads, "Worker threads")

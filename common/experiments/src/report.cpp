@@ -465,6 +465,38 @@ std::vector<std::string> write_report(const SuiteResults& r, const std::string& 
     md << "\n";
   }
 
+  // ------------------------------------------------------------------ mixed terrain
+  const auto mixed = r.of("mixed");
+  if (!mixed.empty()) {
+    md << "## Mixed terrain: the patch arena\n\nThe arena is 8 x 8 patches of 1 m, carpet, "
+          "styrofoam, turf and gravel in diagonal stripes (experiments::mixed_arena()), so every "
+          "path crosses a terrain boundary about every metre. The one-hot model is told the "
+          "terrain under the robot at every decision; the image-conditioned model gets the "
+          "camera's view (what lies ahead) at every decision, through the same feature pipeline "
+          "as in training; the joint model gets nothing. Mean ± sd of the cost (Δ: paired "
+          "difference to the differential drive, 95 % bootstrap interval).\n\n| path | "
+          "differential drive | naive joint model | Δ | one-hot model | Δ | image-conditioned "
+          "model | Δ |\n|---|---|---|---|---|---|---|---|\n";
+    for (PathKind p : {PathKind::kStraight, PathKind::kLeft, PathKind::kRight}) {
+      const CellResult* dd = nullptr;
+      const CellResult* j = nullptr;
+      const CellResult* oh = nullptr;
+      const CellResult* im = nullptr;
+      for (const CellResult* c : mixed) {
+        if (c->spec.path != p)
+          continue;
+        const std::string& id = c->spec.method.id;
+        (id == "diff" ? dd : id == "joint" ? j : id == "onehot" ? oh : im) = c;
+      }
+      if (dd == nullptr || j == nullptr || oh == nullptr || im == nullptr)
+        continue;
+      md << "| " << path_name(p) << " | " << mean_sd(dd) << " | " << mean_sd(j) << " | "
+         << delta_to_diff(r, j) << " | " << mean_sd(oh) << " | " << delta_to_diff(r, oh) << " | "
+         << mean_sd(im) << " | " << delta_to_diff(r, im) << " |\n";
+    }
+    md << "\n";
+  }
+
   // ------------------------------------------------------------------ run health
   int total = 0, finished = 0, left = 0, diverged = 0;
   double plan = 0;

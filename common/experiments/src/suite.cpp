@@ -63,9 +63,9 @@ bool wants(const SuiteSettings& s, const std::string& experiment) {
 }
 
 void validate(const SuiteSettings& s) {
-  static const std::set<std::string> known{"fig5", "table1",   "table2",
-                                           "fig7", "planners", "latency"};
-  const char* names = "fig5, table1, table2, fig7, planners, latency";
+  static const std::set<std::string> known{"fig5",     "table1",  "table2", "fig7",
+                                           "planners", "latency", "mixed"};
+  const char* names = "fig5, table1, table2, fig7, planners, latency, mixed";
   if (s.experiments.empty())
     throw std::invalid_argument(std::string("no experiment chosen (") + names + ")");
   for (const auto& e : s.experiments)
@@ -188,6 +188,12 @@ std::map<std::string, Recipe> recipes(const SuiteSettings& s) {
   if (wants(s, "planners") || wants(s, "latency")) {
     const std::vector<sim::Terrain> all(std::begin(kTerrains), std::end(kTerrains));
     r["joint"] = {"naive joint model", "plain", all, R};
+  }
+  if (wants(s, "mixed")) {
+    const std::vector<sim::Terrain> all(std::begin(kTerrains), std::end(kTerrains));
+    r["joint"] = {"naive joint model", "plain", all, R};
+    r["onehot"] = {"one-hot model", "onehot", all, R};
+    r["image"] = {"image-conditioned model", "image", all, R};
   }
   return r;
 }
@@ -328,6 +334,7 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
 // ------------------------------------------------------------------------------ runs
 struct Worker {
   std::map<sim::Terrain, std::unique_ptr<twin::TerrainCamera>> cameras;
+  std::unique_ptr<twin::TerrainCamera> mixed_camera;  // over mixed_arena()
   std::unique_ptr<vision::FeaturePipeline> pipeline;
 };
 
@@ -345,7 +352,7 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
   start.yaw += rng.uniform(-s.start_yaw_jitter, s.start_yaw_jitter);
 
   sim::SimConfig sc;
-  sc.arena = sim::ArenaConfig::uniform(cell.terrain, kArenaSize);
+  sc.arena = cell.mixed ? mixed_arena() : sim::ArenaConfig::uniform(cell.terrain, kArenaSize);
   sim::Simulator simulator(sc);
 
   planning::RunSettings rs;
@@ -379,6 +386,30 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
     if (m.conditioning == data::Conditioning::kOneHot) {
       rs.conditioning = learning::Vector::Zero(m.model->conditioning_dim());
       rs.conditioning(static_cast<int>(cell.terrain)) = 1.0F;
+      if (cell.mixed) {
+        // The terrain under the robot at each decision (the twin's label; in the lab the
+        // vision service's terrain class).
+        rs.update_conditioning = [](const sim::Simulator& sim, int, learning::Vector& c) {
+          c.setZero();
+          c(static_cast<int>(sim.ground_truth().terrain)) = 1.0F;
+        };
+      }
+    } else if (m.conditioning == data::Conditioning::kFeatures && cell.mixed) {
+      // The camera's view at every decision, through the fitted pipeline: what the live planner
+      // gets from the vision-feature service while the terrain changes under and ahead of it.
+      if (!worker.mixed_camera)
+        worker.mixed_camera = std::make_unique<twin::TerrainCamera>(sc.arena, camera_config());
+      if (!worker.pipeline)
+        worker.pipeline = std::make_unique<vision::FeaturePipeline>(prep.vision);
+      twin::TerrainCamera* cam = worker.mixed_camera.get();
+      vision::FeaturePipeline* pipe = worker.pipeline.get();
+      rs.conditioning = learning::Vector::Zero(m.model->conditioning_dim());
+      rs.update_conditioning = [cam, pipe, key](const sim::Simulator& sim, int step,
+                                                learning::Vector& c) {
+        const std::vector<float> f = pipe->features(
+            cam->render(sim.ground_truth(), mix(key + 17 + static_cast<std::uint64_t>(step))));
+        c = Eigen::Map<const learning::Vector>(f.data(), static_cast<int>(f.size()));
+      };
     } else if (m.conditioning == data::Conditioning::kFeatures) {
       // The camera image at the start pose (as in training), through the fitted pipeline.
       simulator.reset(rs.sim_seed, rs.start);
@@ -535,7 +566,28 @@ std::vector<CellSpec> suite_cells(const SuiteSettings& s) {
       for (planning::PathKind p : {planning::PathKind::kStraight, planning::PathKind::kLeft})
         for (const std::string& id : {std::string("diff"), std::string("joint")})
           cells.push_back({"latency", t, p, method(id), 0.0});
+  if (wants(s, "mixed")) {
+    const sim::ArenaConfig arena = mixed_arena();
+    for (planning::PathKind p :
+         {planning::PathKind::kStraight, planning::PathKind::kLeft, planning::PathKind::kRight}) {
+      const sim::StartState st = nominal_start(p);
+      for (const std::string& id :
+           {std::string("diff"), std::string("joint"), std::string("onehot"), std::string("image")})
+        cells.push_back({"mixed", arena.terrain_at(st.x, st.y), p, method(id), 0.0, true});
+    }
+  }
   return cells;
+}
+
+sim::ArenaConfig mixed_arena() {
+  const sim::Terrain order[] = {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam,
+                                sim::Terrain::kTurf, sim::Terrain::kGravel};
+  constexpr int n = 8;
+  std::vector<sim::Terrain> cells(static_cast<std::size_t>(n * n));
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix)
+      cells[static_cast<std::size_t>(iy * n + ix)] = order[(ix + iy) % 4];
+  return sim::ArenaConfig::patches(n, n, kArenaSize / n, std::move(cells));
 }
 
 SuiteResults run_suite(const SuiteSettings& settings, const Progress& progress) {

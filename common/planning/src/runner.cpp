@@ -146,6 +146,8 @@ RunResult run_closed_loop(sim::Simulator& sim, Controller& controller, const Tas
     in.segment = s.segment;
     in.step = step;
     in.executing = settings.command_latency ? pending : executing;
+    if (settings.update_conditioning)
+      settings.update_conditioning(sim, step, in.conditioning);
     const auto t0 = std::chrono::steady_clock::now();
     controller.act(in, out);
     r.planning_seconds.push_back(

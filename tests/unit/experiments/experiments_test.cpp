@@ -3,7 +3,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -37,13 +39,16 @@ std::string slurp(const fs::path& p) {
 
 TEST(ExperimentsCells, DefaultSuiteHasEveryCellOfThePaper) {
   const auto cells = ex::suite_cells({});
-  int fig5 = 0, t1 = 0, t2 = 0, fig7 = 0;
+  int fig5 = 0, t1 = 0, t2 = 0, fig7 = 0, mixed = 0;
   for (const auto& c : cells) {
     fig5 += c.experiment == "fig5";
     t1 += c.experiment == "table1";
     t2 += c.experiment == "table2";
     fig7 += c.experiment == "fig7";
+    mixed += c.experiment == "mixed";
+    EXPECT_EQ(c.mixed, c.experiment == "mixed");
   }
+  EXPECT_EQ(mixed, 3 * 4);     // straight / left / right x diff, joint, one-hot, image
   EXPECT_EQ(fig5, 2 * 4 * 2);  // straight and left, 4 speed levels, MPC and differential drive
   EXPECT_EQ(t1, 3 * 3);        // 3 paths x 50 / 200 / 400 rollouts
   EXPECT_EQ(t2, 2 * 4);        // carpet and styrofoam x 4 controllers
@@ -54,6 +59,26 @@ TEST(ExperimentsCells, DefaultSuiteHasEveryCellOfThePaper) {
       EXPECT_EQ(c.method.id, std::string(roachlab::sim::terrain_name(c.terrain)) + "200");
     }
   }
+}
+
+TEST(ExperimentsMixed, EveryPathCrossesTerrainBoundariesInThePatchArena) {
+  const roachlab::sim::ArenaConfig a = ex::mixed_arena();
+  ASSERT_NO_THROW(a.validate());
+  std::set<roachlab::sim::Terrain> seen(a.cells.begin(), a.cells.end());
+  EXPECT_EQ(seen.size(), 4u);
+  // Each path has its four methods in the patch arena.
+  std::map<roachlab::planning::PathKind, int> per_path;
+  for (const auto& c : ex::suite_cells({}))
+    if (c.experiment == "mixed")
+      ++per_path[c.path];
+  EXPECT_EQ(per_path.size(), 3u);
+  for (const auto& [path, n] : per_path)
+    EXPECT_EQ(n, 4);
+  // The straight path of the suite starts at (-2.5, 0) heading +x and covers about 2 m.
+  int changes = 0;
+  for (double x = -2.5; x < -0.5; x += 0.01)
+    changes += a.terrain_at(x + 0.01, 0.0) != a.terrain_at(x, 0.0);
+  EXPECT_GE(changes, 2);
 }
 
 TEST(ExperimentsCells, BadSettingsAreRejectedWithTheReason) {

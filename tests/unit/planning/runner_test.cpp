@@ -1,3 +1,5 @@
+#include "roachlab/planning/runner.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include "roachlab/learning/training.hpp"
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/mpc.hpp"
-#include "roachlab/planning/runner.hpp"
 
 namespace rp = roachlab::planning;
 namespace rs = roachlab::state;
@@ -45,7 +46,57 @@ class CountingController final : public rp::Controller {
   int k_ = 0;
 };
 
+// Walks straight at 6 Hz and records the conditioning it was given each step.
+class ConditioningRecorder final : public rp::Controller {
+ public:
+  const char* name() const override { return "recorder"; }
+  using rp::Controller::act;
+  void act(const rp::ControlInput& in, rp::ControlOutput& out) override {
+    seen.push_back(in.conditioning);
+    steps.push_back(in.step);
+    out.action = {6.0, 6.0};
+  }
+  std::vector<roachlab::learning::Vector> seen;
+  std::vector<std::int64_t> steps;
+};
+
 }  // namespace
+
+TEST(PlanningRunner, ConditioningIsUpdatedEveryStepFromTheSimulator) {
+  // Carpet for x < 0, styrofoam beyond: walking +x from x = -0.3 crosses onto styrofoam, and a
+  // one-hot of the terrain under the robot, updated before each decision, follows it.
+  sim::SimConfig sc;
+  sc.arena =
+      sim::ArenaConfig::patches(2, 1, 4.0, {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam});
+  sim::Simulator simulator(sc);
+  rp::RunSettings s;
+  s.start = {-0.3, 0.0, 0.0};
+  s.max_steps = 25;
+  s.stop_when_finished = false;
+  s.conditioning = roachlab::learning::Vector::Zero(4);
+  int calls = 0;
+  s.update_conditioning = [&](const sim::Simulator& sm, int step, roachlab::learning::Vector& c) {
+    EXPECT_EQ(step, calls);
+    ++calls;
+    c.setZero();
+    c(static_cast<int>(sm.ground_truth().terrain)) = 1.0F;
+  };
+  ConditioningRecorder rec;
+  const auto r =
+      rp::run_closed_loop(simulator, rec, rp::make_task(rp::PathKind::kStraight, {-0.3, 0, 0}), s);
+  ASSERT_EQ(r.steps, 25);
+  ASSERT_EQ(rec.seen.size(), 25u);
+  EXPECT_EQ(calls, 25);
+  EXPECT_EQ(rec.seen.front()(0), 1.0F);  // carpet at the start
+  EXPECT_EQ(rec.seen.back()(1), 1.0F);   // styrofoam after about 0.3 m
+  int switches = 0;
+  for (std::size_t k = 1; k < rec.seen.size(); ++k) {
+    switches += rec.seen[k] != rec.seen[k - 1];
+    const double x = r.states[k][rs::kX];
+    EXPECT_EQ(rec.seen[k](x < 0 ? 0 : 1), 1.0F) << "step " << k << " x " << x;
+  }
+  EXPECT_EQ(switches, 1);
+}
 
 TEST(PlanningRunner, ConvertsTelemetryLikeTheGateway) {
   sim::RobotTelemetry raw;

@@ -12,7 +12,11 @@
 //          (N 500, H = 5 free actions after the one in flight, compute_action.py), beside fig7's
 //          default planner;
 //   latency   the sensitivity table: four terrains x straight / left, differential drive and the
-//          joint model, with a full control step of command delay instead of the live stack's.
+//          joint model, with a full control step of command delay instead of the live stack's;
+//   mixed  straight / left / right across the terrain-patch arena (mixed_arena(): the terrain
+//          changes during a run): differential drive, the naive joint model, the one-hot model
+//          told the terrain under the robot every step, and the image-conditioned model fed the
+//          camera's view every step (as the live planner takes the newest vision features).
 // Every cell is scored with the paper's scoring weights (30, 10, 5) whatever weights the path plans
 // with (paper_calcCosts.py); differences to the differential drive come as paired bootstrap
 // intervals over the runs (paired_difference()).
@@ -37,7 +41,8 @@
 namespace roachlab::experiments {
 
 struct SuiteSettings {
-  std::vector<std::string> experiments{"fig5", "table1", "table2", "fig7", "planners", "latency"};
+  std::vector<std::string> experiments{"fig5",     "table1",  "table2", "fig7",
+                                       "planners", "latency", "mixed"};
   int runs = 20;                              // per cell
   int rollouts_per_terrain = 200;             // the paper: 200 rollouts of 50 steps per terrain
   std::vector<int> data_sizes{50, 200, 400};  // table1 (carpet); the largest is collected
@@ -93,7 +98,14 @@ struct CellSpec {
   planning::PathKind path = planning::PathKind::kStraight;
   Method method;
   double speed = 0.0;  // fig5: the speed level; 0 otherwise (the default bounds 2-9)
+  bool mixed = false;  // the run is in mixed_arena() (terrain: the patch the paths start on)
 };
+
+// The terrain-patch arena of the "mixed" experiment: 8 x 8 cells of 1 m over the suite's 8 m
+// arena, carpet, styrofoam, turf and gravel in diagonal stripes (cell (ix, iy) has terrain
+// number (ix + iy) mod 4 of that list), so every path crosses a terrain boundary about every
+// metre and the camera sees the next patch before the robot reaches it.
+sim::ArenaConfig mixed_arena();
 
 struct RunOutcome {
   double cost = 0.0;        // the paper's Eqn. 1 on the executed path, mean per point

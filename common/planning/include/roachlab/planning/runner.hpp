@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -54,6 +55,11 @@ struct RunSettings {
   std::optional<ArenaBounds> arena;  // stop when the robot leaves it (shrunk by arena_margin)
   double arena_margin = 0.0;
   learning::Vector conditioning;  // passed to the controller every step (constant per run)
+  // When set, called before every planning step with the simulator at the decision instant: it
+  // may rewrite the conditioning the controller sees, as the live planner takes the newest
+  // vision features (e.g. the camera's view ahead where the terrain changes during a run).
+  std::function<void(const sim::Simulator&, int step, learning::Vector& conditioning)>
+      update_conditioning;
   SensorScales scales{};
 };
 
