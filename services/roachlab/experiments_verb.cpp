@@ -38,6 +38,12 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
     bool list = false;
   };
   auto o = std::make_shared<Options>();
+  // The help states the defaults the suite really uses (full and smoke configurations).
+  const experiments::SuiteSettings full{};
+  const experiments::SuiteSettings smoke = experiments::smoke_settings();
+  auto dflt = [](int a, int b) {
+    return " (default " + std::to_string(a) + "; smoke " + std::to_string(b) + ")";
+  };
   auto* cmd = app.add_subcommand(
       "experiments",
       "Reproduce the paper's experiments in the lockstep simulator (collect, train, run "
@@ -49,16 +55,19 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
                   "Experiments to run: fig5, table1, table2, fig7, planners, latency, mixed "
                   "(repeat)")
       ->check(CLI::IsMember({"fig5", "table1", "table2", "fig7", "planners", "latency", "mixed"}));
-  cmd->add_option("--runs", o->runs, "Runs per cell (default 10; smoke 2)")
+  cmd->add_option("--runs", o->runs, "Runs per cell" + dflt(full.runs, smoke.runs))
       ->check(roachlab::cli_checks::Range(1, 1000));
   cmd->add_option("--threads", o->threads, "Worker threads")
       ->check(roachlab::cli_checks::Range(1, 64))
       ->capture_default_str();
-  cmd->add_option("--rollouts", o->rollouts, "Rollouts per terrain (default 200; smoke 20)")
+  cmd->add_option(
+         "--rollouts", o->rollouts,
+         "Rollouts per terrain" + dflt(full.rollouts_per_terrain, smoke.rollouts_per_terrain))
       ->check(roachlab::cli_checks::Range(2, 100000));
-  cmd->add_option("--epochs", o->epochs, "Training epochs (default 50; smoke 5)")
+  cmd->add_option("--epochs", o->epochs, "Training epochs" + dflt(full.epochs, smoke.epochs))
       ->check(roachlab::cli_checks::Range(1, 10000));
-  cmd->add_option("--samples", o->samples, "MPC candidates N (default 500; smoke 100)")
+  cmd->add_option("--samples", o->samples,
+                  "MPC candidates N per iteration" + dflt(full.mpc.samples, smoke.mpc.samples))
       ->check(roachlab::cli_checks::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "Suite seed")->capture_default_str();
   cmd->add_flag("--list", o->list, "Print the cells and exit");

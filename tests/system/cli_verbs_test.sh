@@ -96,7 +96,9 @@ for planner in mppi diff; do
   [ "$planner" = mppi ] && args+=(--model sim.model --samples 50 --plot follow.png)
   "$roachlab" "${args[@]}" >"follow_$planner.txt"
   cost=$(sed -n 's/.*: cost \([-0-9.e+]*\) +\/-.*/\1/p' "follow_$planner.txt")
-  if [ -n "$cost" ] && awk -v c="$cost" 'BEGIN {exit !(c == c + 0 && c > 0 && c < 1e6)}'; then
+  # The paper's cost is negative when progress outweighs the errors (a good run): finite is what
+  # is checked here; how good the following is, the experiments and planner tests judge.
+  if [ -n "$cost" ] && awk -v c="$cost" 'BEGIN {exit !(c == c + 0 && c > -1e6 && c < 1e6)}'; then
     pass "follow --planner $planner: cost $cost"
   else
     fail "follow --planner $planner printed no finite cost: $(tail -n 2 "follow_$planner.txt")"
