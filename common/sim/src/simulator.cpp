@@ -107,6 +107,8 @@ struct Simulator::Impl {
   double v_batt = 0.0;
   double current[2] = {0.0, 0.0};
   double yaw_disturbance = 0.0;  // OU state [N m]
+  // Below this horizontal speed [m/s] the brushing resistance falls linearly to 0 at rest.
+  static constexpr double kBrushFullSpeed = 0.02;
 
   // Firmware state.
   DriveMode mode = DriveMode::kStopped;
@@ -414,9 +416,14 @@ struct Simulator::Impl {
     }
     // The drift torque of the terrain under the torso (arena params: nominal, per terrain).
     const mjtNum* q = d->qpos + root_qpos;
-    const double drift =
-        cfg.arena.params[static_cast<std::size_t>(cfg.arena.terrain_at(q[0], q[1]))].drift_torque;
-    d->xfrc_applied[6 * torso_body + 5] = rp.yaw_bias_torque + drift + yaw_disturbance;
+    const mjtNum* v = d->qvel + root_dof;  // free joint: world-frame linear velocity first
+    const TerrainParams& under =
+        cfg.arena.params[static_cast<std::size_t>(cfg.arena.terrain_at(q[0], q[1]))];
+    const double speed = std::hypot(v[0], v[1]);
+    const double brush = under.brush_force / std::max(speed, kBrushFullSpeed);
+    d->xfrc_applied[6 * torso_body + 0] = -brush * v[0];
+    d->xfrc_applied[6 * torso_body + 1] = -brush * v[1];
+    d->xfrc_applied[6 * torso_body + 5] = rp.yaw_bias_torque + under.drift_torque + yaw_disturbance;
     for (int i = 0; i < substeps; ++i) {
       mj_step(m, d);
     }

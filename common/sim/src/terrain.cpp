@@ -68,10 +68,13 @@ TerrainParams default_terrain_params(Terrain t) {
       p.roughness_grid = 0.016;
       p.drift_torque = 0.0001;
       break;
-    case Terrain::kTurf:  // soft, damped, the feet sink in
-      // 0.4 (was 0.35): as for gravel, 0.35 gave 0.69-0.71x of the real speed-per-Hz slope (0.45
-      // made the 5-6 Hz speed bin 1.51x).
-      p.friction = 0.4;
+    case Terrain::kTurf:  // soft, damped, the feet sink in, the blades brush the belly and legs
+      // 0.5 (was 0.35) with a brushing resistance of 25 mN: the real turf is the slowest terrain
+      // at every command (speed intercept c0 0.116 m/s against carpet's 0.148) with about
+      // carpet's slope; a stiffer turf alone (below) ran 1.33x too fast, like carpet, and a
+      // model of either terrain predicted the other as well as its own.
+      p.friction = 0.5;
+      p.brush_force = 0.025;
       // 30 ms (was 80 ms): the softer contact damped the body's pitching to 0.16-0.27x of the
       // real robot's under the real command sequences (calibration cell a).
       p.solref_timeconst = 0.03;
@@ -79,7 +82,7 @@ TerrainParams default_terrain_params(Terrain t) {
       p.solimp_d0 = 0.6;
       p.solimp_dwidth = 0.9;
       p.solimp_width = 0.006;
-      p.drift_torque = 0.00005;
+      p.drift_torque = 0.00007;
       break;
   }
   return p;

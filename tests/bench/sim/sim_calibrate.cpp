@@ -832,6 +832,10 @@ bool apply_setting(rs::SimConfig* c, const std::string& kv) {
       {"styrofoam_drift", &tp[1].drift_torque},
       {"gravel_drift", &tp[2].drift_torque},
       {"turf_drift", &tp[3].drift_torque},
+      {"carpet_brush", &tp[0].brush_force},
+      {"styrofoam_brush", &tp[1].brush_force},
+      {"gravel_brush", &tp[2].brush_force},
+      {"turf_brush", &tp[3].brush_force},
       {"gravel_rough", &tp[2].roughness},
       {"gravel_grid", &tp[2].roughness_grid},
   };

@@ -132,6 +132,24 @@ TEST(Simulator, TerrainDriftTorqueTurnsCounterClockwiseOnlyOnItsTerrain) {
   EXPECT_NEAR(styro1, styro0, 1e-9);  // same seeds, no torque on styrofoam: the same run
 }
 
+TEST(Simulator, TurfBrushingSlowsTheWalkAndLeavesARobotAtRestAlone) {
+  auto run = [](double brush, std::int32_t sp) {
+    rs::SimConfig c = config(rs::Terrain::kTurf);
+    c.arena.params[static_cast<std::size_t>(rs::Terrain::kTurf)].brush_force = brush;
+    rs::Simulator sim(c);
+    double v = 0.0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed)
+      v += walk(sim, seed, sp, sp, 2.0).speed / 3.0;
+    return v;
+  };
+  const double free_walk = run(0.0, 350);
+  const double brushed = run(0.025, 350);
+  EXPECT_LT(brushed, 0.9 * free_walk);  // [m/s] 25 mN against a ~0.25 m/s walk
+  EXPECT_GT(brushed, 0.5 * free_walk);
+  // Standing still (setpoint 0), the resistance must not push the robot around.
+  EXPECT_LT(run(0.025, 0), 0.005);
+}
+
 TEST(Simulator, StyrofoamAndCarpetRespondDifferently) {
   rs::Simulator carpet(config(rs::Terrain::kCarpet));
   rs::Simulator styro(config(rs::Terrain::kStyrofoam));

@@ -34,6 +34,12 @@ struct TerrainParams {
   // the ground; STATS.md and calibration cell d), applied about world z. A phenomenological
   // parameter, calibrated per terrain (docs/simulator.md); 0 = a left-right symmetric robot.
   double drift_torque = 0.0;
+  // Brushing resistance [N] on the torso while it is over this terrain: a horizontal force of
+  // this size against its horizontal velocity (scaled down linearly below 2 cm/s so that a robot
+  // at rest feels none), the blades of turf dragging on the belly and legs. Of about constant
+  // size, it lowers the speed at every command alike (the intercept of speed per Hz) where a
+  // viscous drag would flatten the slope. 0 = none.
+  double brush_force = 0.0;
   // Relative per-run variation (uniform +/- this fraction) of friction, solref time constant and
   // roughness.
   double variation = 0.1;
