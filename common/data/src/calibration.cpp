@@ -234,7 +234,12 @@ YawSpectrum yaw_rate_spectrum(const std::vector<CalibrationStep>& steps, double 
   return welch_psd(series, fs, segment, hop);
 }
 
-LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
+namespace {
+
+// y(t, t+1] = b0 + b1 u_t + b2 u_{t-1} + b3 u_{t-2}, pooled over the (u, y) channels `pick`
+// returns for each record pair (a_t's record, the response's record).
+template <typename Pick>
+LagFit lag_fit(const std::vector<CalibrationStep>& steps, int channels, Pick pick) {
   std::vector<std::vector<double>> x;
   std::vector<double> y;
   for (std::size_t i = 2; i + 1 < steps.size(); ++i) {
@@ -244,10 +249,14 @@ LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
     const CalibrationStep& r = steps[i + 1];
     if (!consecutive(a2, a1) || !consecutive(a1, a) || !consecutive(a, r) || !r.has_motion())
       continue;
-    x.push_back({1.0, a.cmd_left, a1.cmd_left, a2.cmd_left});
-    y.push_back(r.crank_left);
-    x.push_back({1.0, a.cmd_right, a1.cmd_right, a2.cmd_right});
-    y.push_back(r.crank_right);
+    for (int c = 0; c < channels; ++c) {
+      double response = 0;
+      const double u0 = pick(a, r, c, &response);
+      if (std::isnan(response))
+        continue;
+      x.push_back({1.0, u0, pick(a1, r, c, nullptr), pick(a2, r, c, nullptr)});
+      y.push_back(response);
+    }
   }
   LagFit out;
   out.n = y.size();
@@ -259,6 +268,26 @@ LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
   out.b2 = b[2];
   out.b3 = b[3];
   return out;
+}
+
+}  // namespace
+
+LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
+  return lag_fit(steps, 2,
+                 [](const CalibrationStep& a, const CalibrationStep& r, int side, double* y) {
+                   if (y != nullptr)
+                     *y = side == 0 ? r.crank_left : r.crank_right;
+                   return side == 0 ? a.cmd_left : a.cmd_right;
+                 });
+}
+
+LagFit yaw_lag_fit(const std::vector<CalibrationStep>& steps) {
+  return lag_fit(steps, 1,
+                 [](const CalibrationStep& a, const CalibrationStep& r, int, double* y) {
+                   if (y != nullptr)
+                     *y = r.yaw_rate;
+                   return a.cmd_right - a.cmd_left;
+                 });
 }
 
 MeanFigure straight_yaw_drift(const std::vector<CalibrationStep>& steps, double threshold) {
@@ -309,6 +338,7 @@ CalibrationCells calibration_cells(const std::vector<CalibrationStep>& steps,
   c.oscillation = oscillation_by_command(steps, s.oscillation_edges);
   c.spectrum = yaw_rate_spectrum(steps, s.sample_rate, s.segment, s.hop);
   c.lag = crank_lag_fit(steps);
+  c.yaw_lag = yaw_lag_fit(steps);
   c.drift = straight_yaw_drift(steps, s.straight_threshold);
   c.speed = speed_per_hz(steps);
   return c;

@@ -650,6 +650,12 @@ void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& l
        false, &sc);
   cell("c. crank lag b3 (a_t-2)", cs_sim.lag.n, cs_real.lag.n, cs_sim.lag.b3, cs_real.lag.b3, 3,
        false, &sc);
+  cell("c. yaw lag b1 (R-L of a_t) [rad/s per Hz]", cs_sim.yaw_lag.n, cs_real.yaw_lag.n,
+       cs_sim.yaw_lag.b1, cs_real.yaw_lag.b1, 3, false, &sc);
+  cell("c. yaw lag b2 (R-L of a_t-1) [rad/s per Hz]", cs_sim.yaw_lag.n, cs_real.yaw_lag.n,
+       cs_sim.yaw_lag.b2, cs_real.yaw_lag.b2, 3, false, &sc);
+  cell("c. yaw lag b3 (R-L of a_t-2) [rad/s per Hz]", cs_sim.yaw_lag.n, cs_real.yaw_lag.n,
+       cs_sim.yaw_lag.b3, cs_real.yaw_lag.b3, 3, false, &sc);
   cell("d. mean yaw rate, abs(L-R) of a_t < 0.5 Hz [rad/s]", cs_sim.drift.n, cs_real.drift.n,
        cs_sim.drift.mean, cs_real.drift.mean, 3, true, &sc);
   cell("d. its standard error [rad/s]", cs_sim.drift.n, cs_real.drift.n,

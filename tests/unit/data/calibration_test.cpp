@@ -206,6 +206,39 @@ TEST(DataCalibration, LagFitRecoversKnownCoefficients) {
   EXPECT_NEAR(g.b3, alpha * (1 - alpha) * (1 - alpha), 0.01);
 }
 
+TEST(DataCalibration, YawLagFitRecoversTheTurnResponseToRightMinusLeft) {
+  // yaw_rate(t, t+1] = 0.05 + 0.09 u_t + 0.12 u_{t-1} - 0.02 u_{t-2}, u = R - L: the fit returns
+  // the weights exactly, one sample per transition; records without motion are not responses.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(2.0, 9.0);
+  std::vector<data::CalibrationStep> steps;
+  for (int r = 0; r < 8; ++r) {
+    for (int k = 0; k < 40; ++k) {
+      data::CalibrationStep c = step_at(r, k, 0.1 * k);
+      if (k > 2) {
+        const auto turn = [&](int back) {
+          const data::CalibrationStep& a = steps[steps.size() - static_cast<std::size_t>(back)];
+          return a.cmd_right - a.cmd_left;
+        };
+        c.interval = 0.1;
+        c.yaw_rate = 0.05 + 0.09 * turn(1) + 0.12 * turn(2) - 0.02 * turn(3);
+        c.v_fwd = c.v_lat = c.crank_left = c.crank_right = 0;
+      }
+      c.cmd_left = u(rng);
+      c.cmd_right = u(rng);
+      steps.push_back(c);
+    }
+  }
+  const data::LagFit f = data::yaw_lag_fit(steps);
+  EXPECT_EQ(f.n, 8u * 37u);  // t = 2..38 with t+1 having motion (from step 3)
+  EXPECT_NEAR(f.b0, 0.05, 1e-9);
+  EXPECT_NEAR(f.b1, 0.09, 1e-9);
+  EXPECT_NEAR(f.b2, 0.12, 1e-9);
+  EXPECT_NEAR(f.b3, -0.02, 1e-9);
+  // The crank fit on the same records sees no crank response.
+  EXPECT_NEAR(data::crank_lag_fit(steps).b1, 0.0, 1e-9);
+}
+
 TEST(DataCalibration, SpeedSlopeAndStraightDrift) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(2.0, 9.0);

@@ -93,6 +93,9 @@ struct LagFit {
   double b0 = kCalibrationNaN, b1 = kCalibrationNaN, b2 = kCalibrationNaN, b3 = kCalibrationNaN;
 };
 LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps);
+// The same for the body's yaw: yaw_rate(t, t+1] = b0 + b1 u_t + b2 u_{t-1} + b3 u_{t-2} with
+// u = R - L of the command [Hz]; b2 / b1 is how much of the turn shows one step late.
+LagFit yaw_lag_fit(const std::vector<CalibrationStep>& steps);
 
 // d. Yaw drift on straight commands: mean yaw rate over (t, t+1] for transitions with
 // |L - R| of a_t below the threshold.
@@ -115,6 +118,7 @@ struct CalibrationCells {
   std::vector<OscillationBin> oscillation;
   YawSpectrum spectrum;
   LagFit lag;
+  LagFit yaw_lag;
   MeanFigure drift;
   LineFit speed;
 };
