@@ -282,12 +282,11 @@ LagFit crank_lag_fit(const std::vector<CalibrationStep>& steps) {
 }
 
 LagFit yaw_lag_fit(const std::vector<CalibrationStep>& steps) {
-  return lag_fit(steps, 1,
-                 [](const CalibrationStep& a, const CalibrationStep& r, int, double* y) {
-                   if (y != nullptr)
-                     *y = r.yaw_rate;
-                   return a.cmd_right - a.cmd_left;
-                 });
+  return lag_fit(steps, 1, [](const CalibrationStep& a, const CalibrationStep& r, int, double* y) {
+    if (y != nullptr)
+      *y = r.yaw_rate;
+    return a.cmd_right - a.cmd_left;
+  });
 }
 
 MeanFigure straight_yaw_drift(const std::vector<CalibrationStep>& steps, double threshold) {

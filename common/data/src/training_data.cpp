@@ -45,6 +45,7 @@ learning::TrainingData to_training_data(const Dataset& ds, Conditioning kind) {
   d.actions.resize(state::kActionDim, n);
   d.deltas.resize(state::kStateDim, n);
   d.rollout_ids.resize(rows.size());
+  d.steps.resize(rows.size());
   const learning::Matrix cond = conditioning_matrix(ds, kind);
   if (kind != Conditioning::kNone)
     d.conditioning.resize(cond.rows(), n);
@@ -59,6 +60,7 @@ learning::TrainingData to_training_data(const Dataset& ds, Conditioning kind) {
     if (kind != Conditioning::kNone)
       d.conditioning.col(c) = cond.col(static_cast<Eigen::Index>(i));
     d.rollout_ids[static_cast<std::size_t>(c)] = ds.rollout[i];
+    d.steps[static_cast<std::size_t>(c)] = ds.step[i];
   }
   return d;
 }

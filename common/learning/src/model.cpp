@@ -151,6 +151,23 @@ void DynamicsModel::forward(const ConstMatrixRef& x, const ConstMatrixRef& condi
   });
 }
 
+void DynamicsModel::input_gradient(const ConstMatrixRef& d_output, const BackwardScratch& scratch,
+                                   MatrixRef d_x) const {
+  // Layer 0 takes x in every kind (the plain model's first layer, the conditioned models' state
+  // layer); its delta is in scratch.delta[0], or is d_output for a plain model without hidden
+  // layers.
+  const bool direct = kind_ == ModelKind::kPlain && layers_.size() == 1;
+  if (!direct && scratch.delta.empty())
+    throw std::invalid_argument("input_gradient: call backward() first");
+  const Eigen::Index n = direct ? d_output.cols() : scratch.delta[0].cols();
+  if (d_x.rows() != input_dim() || d_x.cols() != n)
+    throw std::invalid_argument("input_gradient: d_x must be " + shape(input_dim(), n));
+  if (direct)
+    d_x.noalias() = layers_[0].weight.transpose() * d_output;
+  else
+    d_x.noalias() = layers_[0].weight.transpose() * scratch.delta[0];
+}
+
 void DynamicsModel::backward(const ConstMatrixRef& x, const ConstMatrixRef& conditioning,
                              const ForwardCache& cache, const ConstMatrixRef& d_output,
                              LayerList& grads, BackwardScratch& scratch, int threads) const {

@@ -90,6 +90,159 @@ void adam_update(float* p, float* m, float* v, const float* g, Eigen::Index n, f
   P -= step * M / (V.sqrt() / bc2_sqrt + eps);
 }
 
+// Runs of consecutive transitions among the samples idx (ascending sample indices): half-open
+// position ranges [b, e) of idx whose samples share a rollout and have steps +1 apart.
+std::vector<std::pair<std::size_t, std::size_t>> consecutive_runs(
+    const TrainingData& d, const std::vector<Eigen::Index>& idx) {
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  std::size_t b = 0;
+  for (std::size_t p = 1; p <= idx.size(); ++p) {
+    const bool breaks = p == idx.size() ||
+                        d.rollout_ids[static_cast<std::size_t>(idx[p])] !=
+                            d.rollout_ids[static_cast<std::size_t>(idx[p - 1])] ||
+                        d.steps[static_cast<std::size_t>(idx[p])] !=
+                            d.steps[static_cast<std::size_t>(idx[p - 1])] + 1;
+    if (breaks) {
+      runs.emplace_back(b, p);
+      b = p;
+    }
+  }
+  return runs;
+}
+
+// Positions (into idx) of chains of k transitions: every start (stride 1) when rng is null,
+// else non-overlapping chains from a random offset in [0, k) per run.
+std::vector<std::size_t> chain_starts(const std::vector<std::pair<std::size_t, std::size_t>>& runs,
+                                      int k, detail::SplitMix64* rng) {
+  std::vector<std::size_t> out;
+  const auto kk = static_cast<std::size_t>(k);
+  for (const auto& [b, e] : runs) {
+    if (e - b < kk)
+      continue;
+    const std::size_t offset = rng == nullptr ? 0 : rng->below(std::min(kk, e - b - kk + 1));
+    for (std::size_t p = b + offset; p + kk <= e; p += rng == nullptr ? 1 : kk)
+      out.push_back(p);
+  }
+  return out;
+}
+
+struct MultiStepWork {
+  std::vector<Matrix> x;    // per step: normalised input
+  std::vector<Matrix> c;    // per step: conditioning (conditioned models)
+  std::vector<Matrix> err;  // per step: (s^(j+1) - s(j+1)) / std
+  std::vector<ForwardCache> cache;
+  Matrix s, a, raw, g, d_out, d_x, none;
+  LayerList step_grads;
+  BackwardScratch scratch;
+};
+
+// The k-step loss of the chains whose first samples are idx[starts[0..nb)], and with
+// grads != nullptr its gradient (backpropagation through the rollout, TrainSettings).
+double multistep_batch(const DynamicsModel& model, const TrainingData& d,
+                       const std::vector<Eigen::Index>& idx, const std::size_t* starts,
+                       Eigen::Index nb, int k, int threads, MultiStepWork& w, LayerList* grads,
+                       detail::SplitMix64* noise, float noise_sd) {
+  const StateLayout& l = model.layout();
+  const int sd = l.state_dim, ns = l.network_state_dim(), skip = l.skipped_leading;
+  const bool cond = model.conditioning_dim() > 0;
+  const auto kk = static_cast<std::size_t>(k);
+  if (w.x.size() < kk) {
+    w.x.resize(kk);
+    w.c.resize(kk);
+    w.err.resize(kk);
+    w.cache.resize(kk);
+  }
+  auto sample = [&](Eigen::Index c, int j) { return idx[starts[c] + static_cast<std::size_t>(j)]; };
+  w.s.resize(sd, nb);
+  for (Eigen::Index c = 0; c < nb; ++c)
+    w.s.col(c) = d.states.col(sample(c, 0));
+  const Vector& inv_out = model.output_normalizer().inverse_stddev();
+  double loss = 0.0;
+  const double count = static_cast<double>(sd) * static_cast<double>(nb) * k;
+  w.a.resize(l.action_dim, nb);
+  w.raw.resize(sd, nb);
+  for (int j = 0; j < k; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    Matrix& x = w.x[jj];
+    x.resize(model.input_dim(), nb);
+    if (cond)
+      w.c[jj].resize(model.conditioning_dim(), nb);
+    for (Eigen::Index c = 0; c < nb; ++c) {
+      w.a.col(c) = d.actions.col(sample(c, j));
+      if (cond)
+        w.c[jj].col(c) = d.conditioning.col(sample(c, j));
+    }
+    model.normalize_input(w.s, w.a, x);
+    if (noise != nullptr && noise_sd > 0.0f)
+      for (Eigen::Index q = 0; q < x.size(); ++q)
+        x.data()[q] += noise_sd * static_cast<float>(noise->normal());
+    model.forward(x, cond ? ConstMatrixRef(w.c[jj]) : ConstMatrixRef(w.none), w.cache[jj], threads);
+    model.output_normalizer().denormalize(w.cache[jj].output(), w.raw);
+    w.s += w.raw;
+    Matrix& e = w.err[jj];
+    e.resize(sd, nb);
+    for (Eigen::Index c = 0; c < nb; ++c) {
+      const Eigen::Index i = sample(c, j);
+      e.col(c) = (w.s.col(c) - d.states.col(i) - d.deltas.col(i)).cwiseProduct(inv_out);
+    }
+    loss += e.cast<double>().squaredNorm();
+  }
+  loss /= count;
+  if (grads == nullptr)
+    return loss;
+  const Vector& inv_in = model.input_normalizer().inverse_stddev();
+  const Vector& sd_out = model.output_normalizer().stddev();
+  const auto scale = static_cast<float>(2.0 / count);
+  w.g.setZero(sd, nb);  // dL / d s^(j+1)
+  for (int j = k - 1; j >= 0; --j) {
+    const auto jj = static_cast<std::size_t>(j);
+    w.g.array() += scale * (w.err[jj].array().colwise() * inv_out.array());
+    w.d_out = (w.g.array().colwise() * sd_out.array()).matrix();  // dL / d(network output j)
+    model.backward(w.x[jj], cond ? ConstMatrixRef(w.c[jj]) : ConstMatrixRef(w.none), w.cache[jj],
+                   w.d_out, w.step_grads, w.scratch, threads);
+    for (std::size_t q = 0; q < grads->size(); ++q) {
+      if (j == k - 1) {
+        (*grads)[q].weight = w.step_grads[q].weight;
+        (*grads)[q].bias = w.step_grads[q].bias;
+      } else {
+        (*grads)[q].weight += w.step_grads[q].weight;
+        (*grads)[q].bias += w.step_grads[q].bias;
+      }
+    }
+    if (j > 0) {  // through the input x_j = (s^(j) rows - mean) / std into s^(j)
+      w.d_x.resize(model.input_dim(), nb);
+      model.input_gradient(w.d_out, w.scratch, w.d_x);
+      w.g.middleRows(skip, ns).array() +=
+          w.d_x.topRows(ns).array().colwise() * inv_in.head(ns).array();
+    }
+  }
+  return loss;
+}
+
+double multistep_eval(const DynamicsModel& model, const TrainingData& d,
+                      const std::vector<Eigen::Index>& idx, int k, int batch, int threads,
+                      MultiStepWork& w) {
+  const std::vector<std::size_t> starts = chain_starts(consecutive_runs(d, idx), k, nullptr);
+  if (starts.empty())
+    return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  const auto n = static_cast<Eigen::Index>(starts.size());
+  const Eigen::Index per = std::max<Eigen::Index>(1, batch / k);
+  for (Eigen::Index b = 0; b < n; b += per) {
+    const Eigen::Index nb = std::min(per, n - b);
+    sum += multistep_batch(model, d, idx, starts.data() + b, nb, k, threads, w, nullptr, nullptr,
+                           0.0f) *
+           static_cast<double>(nb);
+  }
+  return sum / static_cast<double>(n);
+}
+
+void check_steps(const TrainingData& d) {
+  if (d.steps.size() != d.rollout_ids.size())
+    throw std::invalid_argument(
+        "train data: the multi-step loss needs the step of every sample (TrainingData::steps)");
+}
+
 }  // namespace
 
 RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, double fraction,
@@ -204,6 +357,36 @@ double normalized_mse(const DynamicsModel& model, const TrainingData& data, int 
   return eval_normalized(model, x, data.conditioning, y, 1000, threads, cache);
 }
 
+double multistep_loss(const DynamicsModel& model, const TrainingData& data, int k, int threads) {
+  check_data(model, data);
+  check_steps(data);
+  if (k < 1)
+    throw std::invalid_argument("multistep_loss: k must be >= 1");
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
+  for (Eigen::Index i = 0; i < data.size(); ++i)
+    all[static_cast<std::size_t>(i)] = i;
+  MultiStepWork w;
+  return multistep_eval(model, data, all, k, 1000, threads, w);
+}
+
+double multistep_loss_and_gradient(const DynamicsModel& model, const TrainingData& data, int k,
+                                   LayerList& grads, int threads) {
+  check_data(model, data);
+  check_steps(data);
+  if (k < 1)
+    throw std::invalid_argument("multistep_loss_and_gradient: k must be >= 1");
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
+  for (Eigen::Index i = 0; i < data.size(); ++i)
+    all[static_cast<std::size_t>(i)] = i;
+  const std::vector<std::size_t> starts = chain_starts(consecutive_runs(data, all), k, nullptr);
+  if (starts.empty())
+    throw std::invalid_argument("multistep_loss_and_gradient: no chain of k transitions");
+  grads = zeros_like(model.layers());
+  MultiStepWork w;
+  return multistep_batch(model, data, all, starts.data(), static_cast<Eigen::Index>(starts.size()),
+                         k, threads, w, &grads, nullptr, 0.0f);
+}
+
 TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSettings& s) {
   const auto t0 = std::chrono::steady_clock::now();
   check_data(model, data);
@@ -223,6 +406,17 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
     if (!s.fit_normalization)
       throw std::invalid_argument("TrainSettings: output_weights need fit_normalization");
   }
+  if (s.rollout_steps < 1 || s.rollout_steps > 50)
+    throw std::invalid_argument("TrainSettings: rollout_steps must be in [1, 50]");
+  if (s.patience < 0)
+    throw std::invalid_argument("TrainSettings: patience must be >= 0");
+  if ((s.patience > 0 || s.keep_best_epoch) && !(s.validation_fraction > 0.0))
+    throw std::invalid_argument(
+        "TrainSettings: early stopping and keep_best_epoch need a validation split "
+        "(validation_fraction > 0)");
+  const int k = s.rollout_steps;
+  if (k > 1)
+    check_steps(data);
   const RolloutSplit split = split_by_rollout(data.rollout_ids, s.validation_fraction, s.seed);
   if (split.train.empty())
     throw std::invalid_argument("train data: no training samples");
@@ -265,10 +459,38 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
   BackwardScratch scratch;
   detail::SplitMix64 noise(stream_seed(s.seed, kNoiseStream, 0));
 
+  const auto runs = k > 1 ? consecutive_runs(data, split.train)
+                          : std::vector<std::pair<std::size_t, std::size_t>>{};
+  if (k > 1 && chain_starts(runs, k, nullptr).empty())
+    throw std::invalid_argument("train data: no chain of " + std::to_string(k) +
+                                " consecutive transitions to train the multi-step loss on");
+  MultiStepWork ms;
+  LayerList best_layers;
+  double best_loss = std::numeric_limits<double>::infinity();
+  int since_best = 0;
   for (int epoch = 1; epoch <= s.epochs; ++epoch) {
-    const auto order = epoch_order(s.seed, epoch, n_tr);
     double loss_sum = 0.0;
-    for (Eigen::Index start = 0; start < n_tr; start += batch) {
+    double loss_count = 0.0;
+    if (k > 1) {
+      // Non-overlapping chains from a random offset per run, visited in a shuffled order.
+      detail::SplitMix64 rng(stream_seed(s.seed, kOrderStream, static_cast<std::uint64_t>(epoch)));
+      std::vector<std::size_t> starts = chain_starts(runs, k, &rng);
+      for (std::size_t i = starts.size(); i-- > 1;)
+        std::swap(starts[i], starts[rng.below(i + 1)]);
+      const auto n_chains = static_cast<Eigen::Index>(starts.size());
+      const Eigen::Index per = std::max<Eigen::Index>(1, s.batch_size / k);
+      for (Eigen::Index b = 0; b < n_chains; b += per) {
+        const Eigen::Index nb = std::min(per, n_chains - b);
+        const double loss =
+            multistep_batch(model, data, split.train, starts.data() + b, nb, k, s.threads, ms,
+                            &grads, s.input_noise ? &noise : nullptr, s.noise_to_signal);
+        adam.step(model.layers(), grads, s.threads);
+        loss_sum += loss * static_cast<double>(nb);
+        loss_count += static_cast<double>(nb);
+      }
+    }
+    const auto order = k > 1 ? std::vector<Eigen::Index>{} : epoch_order(s.seed, epoch, n_tr);
+    for (Eigen::Index start = 0; k == 1 && start < n_tr; start += batch) {
       const Eigen::Index nb = std::min<Eigen::Index>(batch, n_tr - start);
       if (xb.cols() != nb) {
         xb.resize(Eigen::NoChange, nb);
@@ -284,24 +506,44 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
           cb.col(c) = c_tr.col(i);
       }
       if (s.input_noise && s.noise_to_signal > 0.0f) {
-        for (Eigen::Index k = 0; k < xb.size(); ++k) {
-          xb.data()[k] += s.noise_to_signal * static_cast<float>(noise.normal());
+        for (Eigen::Index q = 0; q < xb.size(); ++q) {
+          xb.data()[q] += s.noise_to_signal * static_cast<float>(noise.normal());
         }
       }
       const double loss =
           loss_and_gradient(model, xb, cb, yb, grads, cache, scratch, d_output, s.threads);
       adam.step(model.layers(), grads, s.threads);
       loss_sum += loss * static_cast<double>(nb);
+      loss_count += static_cast<double>(nb);
     }
     EpochReport rep;
     rep.epoch = epoch;
-    rep.train_loss = loss_sum / static_cast<double>(n_tr);
-    rep.validation_loss = eval_normalized(model, x_va, c_va, y_va, s.batch_size, s.threads, cache);
+    rep.train_loss = loss_sum / std::max(1.0, loss_count);
+    rep.validation_loss =
+        k > 1 ? multistep_eval(model, data, split.validation, k, s.batch_size, s.threads, ms)
+              : eval_normalized(model, x_va, c_va, y_va, s.batch_size, s.threads, cache);
     rep.elapsed_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.history.push_back(rep);
     if (s.on_epoch)
       s.on_epoch(rep);
+    if (std::isfinite(rep.validation_loss)) {
+      if (rep.validation_loss < best_loss) {
+        best_loss = rep.validation_loss;
+        result.best_epoch = epoch;
+        since_best = 0;
+        if (s.keep_best_epoch)
+          best_layers = model.layers();
+      } else if (s.patience > 0 && ++since_best >= s.patience && epoch < s.epochs) {
+        result.stopped_early = true;
+        break;
+      }
+    }
+  }
+  if (s.keep_best_epoch && result.best_epoch != 0) {
+    if (result.best_epoch != static_cast<int>(result.history.size()))
+      model.layers() = best_layers;
+    result.restored_best = true;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

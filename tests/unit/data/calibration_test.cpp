@@ -1,13 +1,14 @@
 // Calibration figures (roachlab/data/calibration.hpp) on synthetic signals with hand-computable
 // answers: a hand-built data set's records, a sinusoid's spectral peak, a known lag's
 // coefficients, a known slope, a known drift and the RMS of a sinusoidal roll.
+#include "roachlab/data/calibration.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "roachlab/core/robot_constants.hpp"
-#include "roachlab/data/calibration.hpp"
 
 using namespace roachlab;
 

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <string>
 
+#include "synthetic_dynamics.hpp"
 #include "test_helpers.hpp"
 
 namespace roachlab::learning {
@@ -194,6 +195,145 @@ TEST(LearningGradients, TwoThreadsMatchOneThread) {
     EXPECT_LT((g1[i].bias - g2[i].bias).norm() / (g1[i].bias.norm() + 1e-12), 1e-5)
         << "layer " << i;
   }
+}
+
+// ---- multi-step loss (backpropagation through the open-loop rollout) --------------------------
+
+// Reference k-step loss in double, from the definition in training.hpp: every chain of k
+// consecutive transitions rolled out from its true first state with the recorded actions.
+double reference_multistep_loss(const DynamicsModel& model, const std::vector<LayerD>& L,
+                                const TrainingData& d, int k) {
+  const StateLayout& l = model.layout();
+  const VecD mi = model.input_normalizer().mean().cast<double>();
+  const VecD si = model.input_normalizer().stddev().cast<double>();
+  const VecD mo = model.output_normalizer().mean().cast<double>();
+  const VecD so = model.output_normalizer().stddev().cast<double>();
+  double sum = 0.0;
+  long chains = 0;
+  for (Eigen::Index i = 0; i + k <= d.size(); ++i) {
+    bool ok = true;
+    for (int j = 1; j < k; ++j)
+      ok = ok &&
+           d.rollout_ids[static_cast<std::size_t>(i + j)] ==
+               d.rollout_ids[static_cast<std::size_t>(i)] &&
+           d.steps[static_cast<std::size_t>(i + j)] == d.steps[static_cast<std::size_t>(i)] + j;
+    if (!ok)
+      continue;
+    ++chains;
+    VecD s = d.states.col(i).cast<double>();
+    for (int j = 0; j < k; ++j) {
+      VecD raw(l.input_dim());
+      raw.head(l.network_state_dim()) = s.segment(l.skipped_leading, l.network_state_dim());
+      raw.tail(l.action_dim) = d.actions.col(i + j).cast<double>();
+      const MatD x = ((raw - mi).array() / si.array()).matrix();
+      const MatD c =
+          model.conditioning_dim() > 0 ? MatD(d.conditioning.col(i + j).cast<double>()) : MatD();
+      const VecD o = reference_forward(model, L, x, c).col(0);
+      s += (o.array() * so.array()).matrix() + mo;
+      const VecD truth = (d.states.col(i + j) + d.deltas.col(i + j)).cast<double>();
+      sum += ((s - truth).array() / so.array()).square().sum();
+    }
+  }
+  return sum / (static_cast<double>(l.state_dim) * static_cast<double>(chains) * k);
+}
+
+void check_multistep_gradients(DynamicsModel& model, const TrainingData& d, int k) {
+  model.set_normalizers(Normalizer::fit(Matrix([&] {
+                          Matrix x(model.input_dim(), d.size());
+                          x.topRows(model.layout().network_state_dim()) =
+                              d.states.bottomRows(model.layout().network_state_dim());
+                          x.bottomRows(model.layout().action_dim) = d.actions;
+                          return x;
+                        }())),
+                        Normalizer::fit(d.deltas));
+  LayerList grads;
+  const double loss = multistep_loss_and_gradient(model, d, k, grads, 1);
+  EXPECT_NEAR(multistep_loss(model, d, k, 1), loss, 1e-6 * loss);
+  std::vector<LayerD> L = to_double(model.layers());
+  EXPECT_NEAR(reference_multistep_loss(model, L, d, k), loss, 1e-4 * loss);
+  const double h = 1e-5;
+  for (std::size_t li = 0; li < L.size(); ++li) {
+    for (int which = 0; which < 2; ++which) {
+      double* p = which == 0 ? L[li].w.data() : L[li].b.data();
+      const float* g = which == 0 ? grads[li].weight.data() : grads[li].bias.data();
+      const Eigen::Index size = which == 0 ? L[li].w.size() : L[li].b.size();
+      double err2 = 0.0, num2 = 0.0;
+      for (Eigen::Index i = 0; i < size; ++i) {
+        const double keep = p[i];
+        p[i] = keep + h;
+        const double lp = reference_multistep_loss(model, L, d, k);
+        p[i] = keep - h;
+        const double lm = reference_multistep_loss(model, L, d, k);
+        p[i] = keep;
+        const double num = (lp - lm) / (2.0 * h);
+        err2 += (num - g[i]) * (num - g[i]);
+        num2 += num * num;
+      }
+      const std::string name = std::string(to_string(model.kind())) + " k " + std::to_string(k) +
+                               " layer " + std::to_string(li) + (which == 0 ? " weight" : " bias");
+      EXPECT_GT(std::sqrt(num2), 1e-6) << name << ": gradient is zero, the check is vacuous";
+      // float forward / backward through k steps against a double reference: 1e-3 relative
+      // (a missing term, e.g. the path through the predicted state, is off by O(1))
+      EXPECT_LE(std::sqrt(err2), 1e-3 * std::sqrt(num2) + 1e-7)
+          << name << ": |analytic - numeric| = " << std::sqrt(err2)
+          << ", |numeric| = " << std::sqrt(num2);
+    }
+  }
+}
+
+TEST(LearningGradients, MultiStepLossPlainMatchesFiniteDifferences) {
+  test::SyntheticOptions o;
+  o.rollouts = 3;
+  o.steps = 6;
+  const TrainingData d = test::make_synthetic_data(o);
+  for (int k : {1, 3}) {
+    PlainModelSettings s;
+    s.hidden = {7, 5};
+    PlainModel m(s);
+    test::randomize(m, 21);
+    check_multistep_gradients(m, d, k);
+  }
+}
+
+TEST(LearningGradients, MultiStepLossOneHotMatchesFiniteDifferences) {
+  test::SyntheticOptions o;
+  o.rollouts = 4;
+  o.steps = 5;
+  o.terrains = 4;
+  const TrainingData d = test::make_synthetic_data(o);
+  OneHotConditionedModel m(test::small_one_hot());
+  test::randomize(m, 22);
+  for (auto& l : m.layers())
+    l.bias.array() += 0.05f;
+  check_multistep_gradients(m, d, 4);
+}
+
+// k = 1 is the one-step loss: the same value and gradient as loss_and_gradient on every sample.
+TEST(LearningGradients, MultiStepWithOneStepIsTheOneStepLoss) {
+  test::SyntheticOptions o;
+  o.rollouts = 5;
+  o.steps = 8;
+  const TrainingData d = test::make_synthetic_data(o);
+  PlainModelSettings s;
+  s.hidden = {16};
+  PlainModel m(s);
+  test::randomize(m, 23);
+  Matrix x(m.input_dim(), d.size());
+  x.topRows(m.layout().network_state_dim()) = d.states.bottomRows(m.layout().network_state_dim());
+  x.bottomRows(2) = d.actions;
+  m.set_normalizers(Normalizer::fit(x), Normalizer::fit(d.deltas));
+  LayerList g1, g2;
+  const double l1 = multistep_loss_and_gradient(m, d, 1, g1, 1);
+  Matrix xn(m.input_dim(), d.size()), yn(m.output_dim(), d.size()), dd;
+  m.normalize_input(d.states, d.actions, xn);
+  m.output_normalizer().normalize(d.deltas, yn);
+  ForwardCache cache;
+  BackwardScratch scratch;
+  const double l2 = loss_and_gradient(m, xn, Matrix(), yn, g2, cache, scratch, dd, 1);
+  EXPECT_NEAR(l1, l2, 1e-5 * l2);
+  for (std::size_t i = 0; i < g1.size(); ++i)
+    EXPECT_LT((g1[i].weight - g2[i].weight).norm(), 1e-4 * g2[i].weight.norm()) << i;
+  EXPECT_NEAR(normalized_mse(m, d, 1), multistep_loss(m, d, 1, 1), 1e-5 * l2);
 }
 
 }  // namespace

@@ -18,7 +18,10 @@ struct SyntheticOptions {
   int rollouts = 200;
   int steps = 50;      // samples per rollout
   int terrains = 1;    // > 1: rollout r runs on terrain r % terrains
-  double noise = 0.0;  // std of additive noise on the next state
+  double noise = 0.0;  // std of additive noise on the next state (process noise: it is carried on)
+  // std of additive noise on the RECORDED states only (measurement noise: the dynamics run on
+  // the true state); recorded deltas are differences of recorded states, so chains stay exact.
+  double observation_noise = 0.0;
   std::uint64_t seed = 7;
 };
 
@@ -89,6 +92,7 @@ inline TrainingData make_synthetic_data(const SyntheticOptions& o) {
   d.deltas.resize(24, n);
   d.conditioning = Matrix::Zero(o.terrains > 1 ? 4 : 0, o.terrains > 1 ? n : 0);
   d.rollout_ids.resize(static_cast<std::size_t>(n));
+  d.steps.resize(static_cast<std::size_t>(n));
   Eigen::Index k = 0;
   for (int r = 0; r < o.rollouts; ++r) {
     const int terrain = o.terrains > 1 ? r % o.terrains : 0;
@@ -104,6 +108,7 @@ inline TrainingData make_synthetic_data(const SyntheticOptions& o) {
     s[20] = static_cast<float>(std::cos(tr));
     s[21] = static_cast<float>(std::sin(tr));
     s[17] = 4.0f;
+    Eigen::VectorXf obs = s;
     for (int t = 0; t < o.steps; ++t, ++k) {
       const float a_left = static_cast<float>(act(rng));
       const float a_right = static_cast<float>(act(rng));
@@ -112,13 +117,20 @@ inline TrainingData make_synthetic_data(const SyntheticOptions& o) {
         for (int i = 0; i < 24; ++i)
           next[i] += static_cast<float>(o.noise * gauss(rng));
       }
-      d.states.col(k) = s;
+      Eigen::VectorXf next_obs = next;
+      if (o.observation_noise > 0) {
+        for (int i = 0; i < 24; ++i)
+          next_obs[i] += static_cast<float>(o.observation_noise * gauss(rng));
+      }
+      d.states.col(k) = t == 0 ? s : obs;
       d.actions(0, k) = a_left;
       d.actions(1, k) = a_right;
-      d.deltas.col(k) = next - s;
+      d.deltas.col(k) = next_obs - d.states.col(k);
+      obs = next_obs;
       if (o.terrains > 1)
         d.conditioning(terrain % 4, k) = 1.0f;
       d.rollout_ids[static_cast<std::size_t>(k)] = r;
+      d.steps[static_cast<std::size_t>(k)] = t;
       s = next;
     }
   }

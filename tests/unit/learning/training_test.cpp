@@ -275,5 +275,119 @@ TEST(LearningTraining, RejectsInconsistentData) {
   EXPECT_THROW(train(m, small_data(4), bad), std::invalid_argument);
 }
 
+// Subset of the samples whose rollout is in `ids`.
+TrainingData rollouts_of(const TrainingData& d, const std::vector<std::int64_t>& ids) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < d.size(); ++i)
+    if (std::find(ids.begin(), ids.end(), d.rollout_ids[static_cast<std::size_t>(i)]) != ids.end())
+      keep.push_back(i);
+  TrainingData out;
+  const auto n = static_cast<Eigen::Index>(keep.size());
+  out.states.resize(d.states.rows(), n);
+  out.actions.resize(d.actions.rows(), n);
+  out.deltas.resize(d.deltas.rows(), n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const Eigen::Index i = keep[static_cast<std::size_t>(c)];
+    out.states.col(c) = d.states.col(i);
+    out.actions.col(c) = d.actions.col(i);
+    out.deltas.col(c) = d.deltas.col(i);
+    out.rollout_ids.push_back(d.rollout_ids[static_cast<std::size_t>(i)]);
+    out.steps.push_back(d.steps[static_cast<std::size_t>(i)]);
+  }
+  return out;
+}
+
+// With noisy measurements of the state (as mocap finite differences are) the one-step fit
+// regresses on noisy inputs and its errors compound; training on the k-step loss gives the lower
+// k-step error on held-out rollouts, for the same epochs and data (measured: 0.299 against 0.343).
+TEST(LearningTraining, MultiStepLossLowersTheKStepErrorOnHeldOutRollouts) {
+  test::SyntheticOptions o;
+  o.rollouts = 80;
+  o.observation_noise = 0.02;
+  const TrainingData data = test::make_synthetic_data(o);
+  o.seed = 99;
+  o.rollouts = 20;
+  const TrainingData test_data = test::make_synthetic_data(o);
+  double k_step_loss[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    PlainModel m(small_plain());
+    TrainSettings t = quick(100);
+    t.rollout_steps = variant == 0 ? 1 : 5;
+    const TrainResult r = train(m, data, t);
+    EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
+    k_step_loss[variant] = multistep_loss(m, test_data, 5);
+  }
+  std::cout << "5-step loss, held out: one-step training " << k_step_loss[0] << ", 5-step training "
+            << k_step_loss[1] << "\n";
+  EXPECT_LT(k_step_loss[1], 0.95 * k_step_loss[0]);
+}
+
+TEST(LearningTraining, MultiStepTrainingIsSeededAndReproducible) {
+  const TrainingData data = small_data(20);
+  TrainSettings t = quick(3);
+  t.rollout_steps = 4;
+  PlainModel a(small_plain()), b(small_plain());
+  const TrainResult ra = train(a, data, t);
+  const TrainResult rb = train(b, data, t);
+  EXPECT_EQ(ra.history.back().train_loss, rb.history.back().train_loss);
+  EXPECT_EQ(a.layers()[0].weight, b.layers()[0].weight);
+  // the validation loss is the 4-step loss of the held-out rollouts
+  EXPECT_NEAR(ra.final_validation_loss(),
+              multistep_loss(a, rollouts_of(data, ra.validation_rollouts), 4),
+              1e-5 * ra.final_validation_loss());
+}
+
+TEST(LearningTraining, EarlyStoppingStopsAndKeepsTheBestEpoch) {
+  // 8 rollouts and a wide model over-fit within a few hundred steps: the validation loss turns.
+  const TrainingData data = small_data(8);
+  PlainModelSettings ps = small_plain();
+  ps.hidden = {256, 256};
+  PlainModel m(ps);
+  TrainSettings t = quick(400);
+  t.batch_size = 32;
+  t.validation_fraction = 0.25;
+  t.patience = 5;
+  t.keep_best_epoch = true;
+  const TrainResult r = train(m, data, t);
+  EXPECT_TRUE(r.stopped_early);
+  ASSERT_LT(r.history.size(), 400u);
+  ASSERT_GE(r.best_epoch, 1);
+  EXPECT_EQ(static_cast<int>(r.history.size()), r.best_epoch + t.patience);
+  double best = r.history[0].validation_loss;
+  for (const EpochReport& e : r.history)
+    best = std::min(best, e.validation_loss);
+  EXPECT_EQ(r.history[static_cast<std::size_t>(r.best_epoch - 1)].validation_loss, best);
+  EXPECT_TRUE(r.restored_best);
+  EXPECT_EQ(r.final_validation_loss(), best);
+  // the model holds the best epoch's layers: its validation loss is the best one, not the last
+  const double now = normalized_mse(m, rollouts_of(data, r.validation_rollouts), 1);
+  EXPECT_NEAR(now, best, 1e-5 * best);
+  EXPECT_GT(r.history.back().validation_loss, best);
+}
+
+TEST(LearningTraining, RejectsBadMultiStepAndEarlyStoppingSettings) {
+  PlainModel m(small_plain());
+  TrainSettings t = quick(1);
+  t.rollout_steps = 0;
+  EXPECT_THROW(train(m, small_data(4), t), std::invalid_argument);
+  t.rollout_steps = 3;
+  TrainingData no_steps = small_data(4);
+  no_steps.steps.clear();
+  EXPECT_THROW(train(m, no_steps, t), std::invalid_argument);
+  t.rollout_steps = 60;  // longer than any rollout
+  EXPECT_THROW(train(m, small_data(4), t), std::invalid_argument);
+  TrainSettings e = quick(1);
+  e.validation_fraction = 0.0;
+  e.patience = 3;
+  EXPECT_THROW(train(m, small_data(4), e), std::invalid_argument);
+  e.patience = 0;
+  e.keep_best_epoch = true;
+  EXPECT_THROW(train(m, small_data(4), e), std::invalid_argument);
+  e.keep_best_epoch = false;
+  e.patience = -1;
+  e.validation_fraction = 0.1;
+  EXPECT_THROW(train(m, small_data(4), e), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace roachlab::learning

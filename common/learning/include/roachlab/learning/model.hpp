@@ -125,6 +125,12 @@ class DynamicsModel {
                 const ForwardCache& cache, const ConstMatrixRef& d_output, LayerList& grads,
                 BackwardScratch& scratch, int threads = 1) const;
 
+  // Gradient w.r.t. the normalised input x (input_dim x N) of the backward() that filled
+  // `scratch` with this d_output (its weight gradients are not needed for it); the conditioning
+  // gets none. Multi-step training chains it through the predicted states.
+  void input_gradient(const ConstMatrixRef& d_output, const BackwardScratch& scratch,
+                      MatrixRef d_x) const;
+
   // ---- serialisation (format in model_io.hpp) --------------------------------------------
   std::vector<std::uint8_t> to_bytes() const;
   void save(const std::filesystem::path& path) const;

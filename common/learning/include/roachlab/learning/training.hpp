@@ -18,6 +18,10 @@ struct TrainingData {
   Matrix deltas;        // state_dim x N: s(t+1) - s(t)
   Matrix conditioning;  // conditioning_dim x N for conditioned models, empty for plain
   std::vector<std::int64_t> rollout_ids;  // N: samples with equal id form one rollout
+  // N: the step of each sample's start row in its rollout; samples i, j of one rollout with
+  // steps[j] = steps[i] + 1 are consecutive transitions (state j = state i + delta i). Needed
+  // only by the multi-step loss (TrainSettings::rollout_steps > 1); empty otherwise allowed.
+  std::vector<std::int32_t> steps;
 
   Eigen::Index size() const { return states.cols(); }
 };
@@ -50,6 +54,22 @@ struct TrainSettings {
   // output normaliser (std_j / sqrt(w_j)), so the saved model predicts in raw units as before
   // and the losses reported are the weighted ones. Needs fit_normalization.
   std::vector<float> output_weights;
+  // Multi-step loss over k = rollout_steps transitions (1: the one-step loss). Each chain of k
+  // consecutive transitions of a rollout is rolled out open loop from its true first state with
+  // the recorded actions, s^(j+1) = s^(j) + f(s^(j), a_j), and the loss is the mean over the k
+  // steps and the outputs of ((s^(j+1) - s_(j+1)) / std)^2, std the output normaliser's (the
+  // one-step loss's scale, output_weights included); the gradient flows back through the
+  // predicted states (backpropagation through the rollout). For k = 1 it is the one-step loss.
+  // An epoch visits the transitions once, as non-overlapping chains starting at a random offset
+  // per rollout run, in batches of max(1, batch_size / k) chains (so an epoch costs about what a
+  // one-step epoch costs). Needs TrainingData::steps; the validation loss is the same k-step
+  // loss over the held-out chains.
+  int rollout_steps = 1;
+  // Early stopping on the validation loss (needs validation_fraction > 0): stop after `patience`
+  // epochs in a row without a lower validation loss (0: run every epoch), and with
+  // keep_best_epoch restore the layers of the epoch with the lowest one.
+  int patience = 0;
+  bool keep_best_epoch = false;
   std::function<void(const EpochReport&)> on_epoch;
 };
 
@@ -59,9 +79,17 @@ struct TrainResult {
   Eigen::Index train_samples = 0;
   Eigen::Index validation_samples = 0;
   double seconds = 0.0;
+  int best_epoch = 0;          // epoch with the lowest validation loss (0: no validation)
+  bool stopped_early = false;  // patience ran out before settings.epochs
+  bool restored_best = false;  // the model holds best_epoch's layers (keep_best_epoch)
+  // The validation loss of the layers the model holds: the last epoch's, or best_epoch's when
+  // they were restored.
   double final_validation_loss() const {
-    return history.empty() ? std::numeric_limits<double>::quiet_NaN()
-                           : history.back().validation_loss;
+    if (history.empty())
+      return std::numeric_limits<double>::quiet_NaN();
+    if (restored_best && best_epoch >= 1 && best_epoch <= static_cast<int>(history.size()))
+      return history[static_cast<std::size_t>(best_epoch - 1)].validation_loss;
+    return history.back().validation_loss;
   }
 };
 
@@ -102,6 +130,16 @@ double loss_and_gradient(const DynamicsModel& model, const ConstMatrixRef& x,
 
 // Normalised-space MSE of the model on raw samples (all of `data`).
 double normalized_mse(const DynamicsModel& model, const TrainingData& data, int threads = 1);
+
+// The k-step loss of `model` (as TrainSettings::rollout_steps describes) over every chain of k
+// consecutive transitions of `data` (overlapping starts), with the model's normalisers; NaN
+// when there is none. k = 1 gives normalized_mse(). Needs data.steps.
+double multistep_loss(const DynamicsModel& model, const TrainingData& data, int k, int threads = 1);
+
+// The same loss and its gradient w.r.t. every parameter (grads resized to the layers' shapes), in
+// one batch of every chain; what train() steps on (exposed for tests).
+double multistep_loss_and_gradient(const DynamicsModel& model, const TrainingData& data, int k,
+                                   LayerList& grads, int threads = 1);
 
 // Trains `model` in place. Throws std::invalid_argument for inconsistent data or settings.
 TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSettings& settings);
