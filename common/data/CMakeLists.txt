@@ -17,6 +17,7 @@ add_library(roachlab_data STATIC
   src/lab_import.cpp
   src/model_kinds.cpp
   src/npy_format.cpp
+  src/session_split.cpp
   src/training_data.cpp
   src/transfer.cpp)
 add_library(roachlab::data ALIAS roachlab_data)

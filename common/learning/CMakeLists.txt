@@ -3,6 +3,7 @@
 # at paths the caller gives.
 add_library(roachlab_learning STATIC
   src/folded.cpp
+  src/frame.cpp
   src/model.cpp
   src/model_io.cpp
   src/normalizer.cpp

@@ -96,7 +96,9 @@ StepPredictor terrain_routed_predictor(std::vector<StepPredictor> per_label) {
 const char* metric_name(Metric m) {
   switch (m) {
     case Metric::kPosition:
-      return "position";
+      return "position_3d";
+    case Metric::kPositionXY:
+      return "position_xy";
     case Metric::kVelocity:
       return "velocity";
     case Metric::kHeading:
@@ -118,6 +120,7 @@ const char* metric_name(Metric m) {
 const char* metric_unit(Metric m) {
   switch (m) {
     case Metric::kPosition:
+    case Metric::kPositionXY:
       return "m";
     case Metric::kVelocity:
       return "m/s";
@@ -228,6 +231,7 @@ Evaluation evaluate(const std::string& name, const StepPredictor& predictor, con
         return e * e;
       };
       add(Metric::kPosition, sq_norm(pos), 1);
+      add(Metric::kPositionXY, sq_norm({st::kX, st::kY}), 1);
       add(Metric::kVelocity, sq_norm(vel), 1);
       add(Metric::kHeading, wrapped_sq(st::kCosYaw, st::kSinYaw), 1);
       add(Metric::kAttitude,

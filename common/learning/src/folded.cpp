@@ -4,6 +4,7 @@
 #include <string>
 
 #include "detail.hpp"
+#include "roachlab/learning/frame.hpp"
 
 namespace roachlab::learning {
 
@@ -67,9 +68,16 @@ void FoldedConditionedModel::predict(const ConstMatrixRef& state, const ConstMat
   const int na = layout_.action_dim;
   const auto& mu = input_norm_.mean();
   const auto& inv = input_norm_.inverse_stddev();
-  ws.input.topRows(ns).array() =
-      (state.bottomRows(ns).array().colwise() - mu.head(ns).array()).colwise() *
-      inv.head(ns).array();
+  if (layout_.frame == Frame::kWorld) {
+    ws.input.topRows(ns).array() =
+        (state.bottomRows(ns).array().colwise() - mu.head(ns).array()).colwise() *
+        inv.head(ns).array();
+  } else {
+    network_state_rows(layout_, state, ws.input.topRows(ns));
+    ws.input.topRows(ns).array() =
+        (ws.input.topRows(ns).array().colwise() - mu.head(ns).array()).colwise() *
+        inv.head(ns).array();
+  }
   ws.input.bottomRows(na).array() =
       (action.array().colwise() - mu.tail(na).array()).colwise() * inv.tail(na).array();
   auto run = [&](Eigen::Index c0, Eigen::Index nc) {
@@ -92,6 +100,7 @@ void FoldedConditionedModel::predict(const ConstMatrixRef& state, const ConstMat
     });
   }
   output_norm_.denormalize(ws.cache.act[2], delta);
+  rotate_change(layout_, state, delta, true);
 }
 
 }  // namespace roachlab::learning

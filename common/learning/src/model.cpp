@@ -4,6 +4,7 @@
 #include <string>
 
 #include "detail.hpp"
+#include "roachlab/learning/frame.hpp"
 #include "roachlab/learning/model_io.hpp"
 
 namespace roachlab::learning {
@@ -48,7 +49,9 @@ DynamicsModel::DynamicsModel(ModelKind kind, StateLayout layout)
     : kind_(kind),
       layout_(layout),
       input_norm_(Normalizer::identity(layout.input_dim())),
-      output_norm_(Normalizer::identity(layout.state_dim)) {}
+      output_norm_(Normalizer::identity(layout.state_dim)) {
+  check_frame(layout_);
+}
 
 void DynamicsModel::set_normalizers(Normalizer input, Normalizer output) {
   if (input.dim() != input_dim() || output.dim() != output_dim()) {
@@ -85,8 +88,15 @@ void DynamicsModel::normalize_input(const ConstMatrixRef& state, const ConstMatr
   const int na = layout_.action_dim;
   const auto& mu = input_norm_.mean();
   const auto& inv = input_norm_.inverse_stddev();
-  x.topRows(ns).array() = (state.bottomRows(ns).array().colwise() - mu.head(ns).array()).colwise() *
-                          inv.head(ns).array();
+  if (layout_.frame == Frame::kWorld) {
+    x.topRows(ns).array() =
+        (state.bottomRows(ns).array().colwise() - mu.head(ns).array()).colwise() *
+        inv.head(ns).array();
+  } else {
+    network_state_rows(layout_, state, x.topRows(ns));
+    x.topRows(ns).array() =
+        (x.topRows(ns).array().colwise() - mu.head(ns).array()).colwise() * inv.head(ns).array();
+  }
   x.bottomRows(na).array() =
       (action.array().colwise() - mu.tail(na).array()).colwise() * inv.tail(na).array();
 }
@@ -121,6 +131,7 @@ void DynamicsModel::predict(const ConstMatrixRef& state, const ConstMatrixRef& a
   normalize_input(state, action, ws.input);
   forward(ws.input, conditioning, ws.cache, ws.threads);
   output_norm_.denormalize(ws.cache.output(), delta);
+  rotate_change(layout_, state, delta, true);
 }
 
 void DynamicsModel::forward_prepare(const ConstMatrixRef&, ForwardCache&) const {}

@@ -143,6 +143,9 @@ std::vector<std::uint8_t> model_to_bytes(const DynamicsModel& model) {
   payload.u32(static_cast<std::uint32_t>(l.skipped_leading));
   payload.u32(static_cast<std::uint32_t>(l.action_dim));
   payload.u32(static_cast<std::uint32_t>(model.conditioning_dim()));
+  const std::uint32_t version = l.frame == Frame::kWorld ? 1 : 2;
+  if (version >= 2)
+    payload.u32(static_cast<std::uint32_t>(l.frame));
   const auto arch = model.architecture();
   payload.u32(static_cast<std::uint32_t>(arch.size()));
   for (auto a : arch)
@@ -159,7 +162,7 @@ std::vector<std::uint8_t> model_to_bytes(const DynamicsModel& model) {
 
   Writer out;
   out.bytes.insert(out.bytes.end(), kMagic, kMagic + 8);
-  out.u32(kFormatVersion);
+  out.u32(version);
   out.u32(static_cast<std::uint32_t>(model.kind()));
   out.u64(payload.bytes.size());
   out.bytes.insert(out.bytes.end(), payload.bytes.begin(), payload.bytes.end());
@@ -177,10 +180,10 @@ std::unique_ptr<DynamicsModel> model_from_bytes(const std::uint8_t* data, std::s
     throw ModelFormatError(Reason::kBadMagic, "bad magic: not a roachlab dynamics model file");
   }
   const std::uint32_t version = read_u32(data + 8);
-  if (version != kFormatVersion) {
+  if (version < 1 || version > kFormatVersion) {
     throw ModelFormatError(Reason::kUnsupportedVersion, "unsupported format version " +
                                                             std::to_string(version) +
-                                                            " (this build reads version " +
+                                                            " (this build reads versions 1 to " +
                                                             std::to_string(kFormatVersion) + ")");
   }
   const std::uint32_t kind_raw = read_u32(data + 12);
@@ -218,6 +221,12 @@ std::unique_ptr<DynamicsModel> model_from_bytes(const std::uint8_t* data, std::s
   layout.skipped_leading = static_cast<int>(r.dim("skipped_leading"));
   layout.action_dim = static_cast<int>(r.dim("action_dim"));
   const int cond_dim = static_cast<int>(r.dim("conditioning_dim"));
+  if (version >= 2) {
+    const std::uint32_t frame = r.dim("frame");
+    if (frame > static_cast<std::uint32_t>(Frame::kHeading))
+      throw ModelFormatError(Reason::kMalformed, "unknown model frame " + std::to_string(frame));
+    layout.frame = static_cast<Frame>(frame);
+  }
   const std::uint32_t n_arch = r.dim("architecture length");
   std::vector<int> arch(n_arch);
   for (auto& a : arch)

@@ -8,6 +8,7 @@
 
 #include "detail.hpp"
 #include "roachlab/core/splitmix64.hpp"
+#include "roachlab/learning/frame.hpp"
 
 namespace roachlab::learning {
 
@@ -34,7 +35,28 @@ Matrix gather_input(const DynamicsModel& model, const TrainingData& d,
     x.col(c).head(ns) = d.states.col(idx[c]).segment(skip, ns);
     x.col(c).tail(model.layout().action_dim) = d.actions.col(idx[c]);
   }
+  if (model.layout().frame != Frame::kWorld) {
+    Matrix states(d.states.rows(), x.cols());
+    for (std::size_t c = 0; c < idx.size(); ++c)
+      states.col(static_cast<Eigen::Index>(c)) = d.states.col(idx[c]);
+    network_state_rows(model.layout(), states, x.topRows(ns));
+  }
   return x;
+}
+
+// The measured changes of the samples idx in the model's frame (the training targets).
+Matrix gather_targets(const DynamicsModel& model, const TrainingData& d,
+                      const std::vector<Eigen::Index>& idx) {
+  Matrix y(d.deltas.rows(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t c = 0; c < idx.size(); ++c)
+    y.col(static_cast<Eigen::Index>(c)) = d.deltas.col(idx[c]);
+  if (model.layout().frame != Frame::kWorld) {
+    Matrix states(d.states.rows(), y.cols());
+    for (std::size_t c = 0; c < idx.size(); ++c)
+      states.col(static_cast<Eigen::Index>(c)) = d.states.col(idx[c]);
+    rotate_change(model.layout(), states, y, false);
+  }
+  return y;
 }
 
 Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
@@ -127,11 +149,13 @@ std::vector<std::size_t> chain_starts(const std::vector<std::pair<std::size_t, s
 }
 
 struct MultiStepWork {
-  std::vector<Matrix> x;    // per step: normalised input
-  std::vector<Matrix> c;    // per step: conditioning (conditioned models)
-  std::vector<Matrix> err;  // per step: (s^(j+1) - s(j+1)) / std
+  std::vector<Matrix> x;       // per step: normalised input
+  std::vector<Matrix> c;       // per step: conditioning (conditioned models)
+  std::vector<Matrix> err;     // per step: (s^(j+1) - s(j+1)) / std
+  std::vector<Matrix> state;   // per step: s^(j) (heading frame)
+  std::vector<Matrix> change;  // per step: the predicted change in the model frame (heading)
   std::vector<ForwardCache> cache;
-  Matrix s, a, raw, g, d_out, d_x, none;
+  Matrix s, a, raw, g, d_out, d_x, gcs, none;
   LayerList step_grads;
   BackwardScratch scratch;
 };
@@ -145,11 +169,14 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
   const StateLayout& l = model.layout();
   const int sd = l.state_dim, ns = l.network_state_dim(), skip = l.skipped_leading;
   const bool cond = model.conditioning_dim() > 0;
+  const bool heading = l.frame == Frame::kHeading;
   const auto kk = static_cast<std::size_t>(k);
   if (w.x.size() < kk) {
     w.x.resize(kk);
     w.c.resize(kk);
     w.err.resize(kk);
+    w.state.resize(kk);
+    w.change.resize(kk);
     w.cache.resize(kk);
   }
   auto sample = [&](Eigen::Index c, int j) { return idx[starts[c] + static_cast<std::size_t>(j)]; };
@@ -178,6 +205,11 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
         x.data()[q] += noise_sd * static_cast<float>(noise->normal());
     model.forward(x, cond ? ConstMatrixRef(w.c[jj]) : ConstMatrixRef(w.none), w.cache[jj], threads);
     model.output_normalizer().denormalize(w.cache[jj].output(), w.raw);
+    if (heading) {
+      w.state[jj] = w.s;
+      w.change[jj] = w.raw;
+      rotate_change(l, w.s, w.raw, true);
+    }
     w.s += w.raw;
     Matrix& e = w.err[jj];
     e.resize(sd, nb);
@@ -197,7 +229,26 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
   for (int j = k - 1; j >= 0; --j) {
     const auto jj = static_cast<std::size_t>(j);
     w.g.array() += scale * (w.err[jj].array().colwise() * inv_out.array());
-    w.d_out = (w.g.array().colwise() * sd_out.array()).matrix();  // dL / d(network output j)
+    // dL / d(change j in the model frame); with the heading frame also dL / d(cos, sin yaw of
+    // s^(j)) through the rotation R = [c -s; s c] of the change (frame.hpp)
+    w.d_out = w.g;
+    if (heading) {
+      w.gcs.setZero(2, nb);
+      const Matrix& st = w.state[jj];
+      const Matrix& ch = w.change[jj];
+      for (Eigen::Index c = 0; c < nb; ++c) {
+        const float cy = st(kFrameRowCosYaw, c), sy = st(kFrameRowSinYaw, c);
+        for (const auto& p : kFramePairs) {
+          const float g1 = w.g(p[0], c), g2 = w.g(p[1], c);
+          const float b1 = ch(p[0], c), b2 = ch(p[1], c);
+          w.d_out(p[0], c) = cy * g1 + sy * g2;
+          w.d_out(p[1], c) = -sy * g1 + cy * g2;
+          w.gcs(0, c) += g1 * b1 + g2 * b2;
+          w.gcs(1, c) += -g1 * b2 + g2 * b1;
+        }
+      }
+    }
+    w.d_out.array().colwise() *= sd_out.array();  // dL / d(network output j)
     model.backward(w.x[jj], cond ? ConstMatrixRef(w.c[jj]) : ConstMatrixRef(w.none), w.cache[jj],
                    w.d_out, w.step_grads, w.scratch, threads);
     for (std::size_t q = 0; q < grads->size(); ++q) {
@@ -212,8 +263,28 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
     if (j > 0) {  // through the input x_j = (s^(j) rows - mean) / std into s^(j)
       w.d_x.resize(model.input_dim(), nb);
       model.input_gradient(w.d_out, w.scratch, w.d_x);
-      w.g.middleRows(skip, ns).array() +=
-          w.d_x.topRows(ns).array().colwise() * inv_in.head(ns).array();
+      w.d_x.topRows(ns).array().colwise() *= inv_in.head(ns).array();  // dL / d(network rows)
+      if (!heading) {
+        w.g.middleRows(skip, ns) += w.d_x.topRows(ns);
+      } else {
+        const Matrix& st = w.state[jj];
+        const int rvx = kFrameRowVx - skip, rvy = kFrameRowVy - skip;
+        const int rc = kFrameRowCosYaw - skip, rs = kFrameRowSinYaw - skip;
+        for (Eigen::Index c = 0; c < nb; ++c) {
+          const float cy = st(kFrameRowCosYaw, c), sy = st(kFrameRowSinYaw, c);
+          const float vx = st(kFrameRowVx, c), vy = st(kFrameRowVy, c);
+          const float h1 = w.d_x(rvx, c), h2 = w.d_x(rvy, c);
+          w.d_x(rvx, c) = cy * h1 - sy * h2;  // (vx, vy) rows: R h
+          w.d_x(rvy, c) = sy * h1 + cy * h2;
+          w.d_x(rc, c) = 0.0f;  // the heading is not an input
+          w.d_x(rs, c) = 0.0f;
+          w.gcs(0, c) += h1 * vx + h2 * vy;
+          w.gcs(1, c) += h1 * vy - h2 * vx;
+        }
+        w.g.middleRows(skip, ns) += w.d_x.topRows(ns);
+        w.g.row(kFrameRowCosYaw) += w.gcs.row(0);
+        w.g.row(kFrameRowSinYaw) += w.gcs.row(1);
+      }
     }
   }
   return loss;
@@ -351,8 +422,9 @@ double normalized_mse(const DynamicsModel& model, const TrainingData& data, int 
     all[static_cast<std::size_t>(i)] = i;
   Matrix x(model.input_dim(), data.size());
   model.normalize_input(data.states, data.actions, x);
-  Matrix y(model.output_dim(), data.size());
-  model.output_normalizer().normalize(data.deltas, y);
+  Matrix y = data.deltas;
+  rotate_change(model.layout(), data.states, y, false);
+  model.output_normalizer().normalize(y, y);
   ForwardCache cache;
   return eval_normalized(model, x, data.conditioning, y, 1000, threads, cache);
 }
@@ -423,7 +495,7 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
 
   const bool cond = model.conditioning_dim() > 0;
   Matrix x_tr = gather_input(model, data, split.train);
-  Matrix y_tr = gather(data.deltas, split.train);
+  Matrix y_tr = gather_targets(model, data, split.train);
   if (s.fit_normalization) {
     Normalizer out = Normalizer::fit(y_tr);
     if (!s.output_weights.empty()) {
@@ -438,7 +510,7 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
   model.output_normalizer().normalize(y_tr, y_tr);
   const Matrix c_tr = cond ? gather(data.conditioning, split.train) : Matrix();
   Matrix x_va = gather_input(model, data, split.validation);
-  Matrix y_va = gather(data.deltas, split.validation);
+  Matrix y_va = gather_targets(model, data, split.validation);
   model.input_normalizer().normalize(x_va, x_va);
   model.output_normalizer().normalize(y_va, y_va);
   const Matrix c_va = cond ? gather(data.conditioning, split.validation) : Matrix();

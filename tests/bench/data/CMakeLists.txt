@@ -10,3 +10,11 @@ target_link_libraries(real_data_eval PRIVATE roachlab_data roachlab_core roachla
                                              roachlab_learning_avx512_gcc12_workaround)
 target_compile_definitions(real_data_eval PRIVATE
                            ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")
+
+# session_split_eval   model options (multi-step loss, early stopping, ...) on the real logs split
+#                      by recording session in time, three seeds, beside the paper's plain model
+add_executable(session_split_eval session_split_eval.cpp)
+target_link_libraries(session_split_eval PRIVATE roachlab_data roachlab_core roachlab_warnings
+                                                 roachlab_learning_avx512_gcc12_workaround)
+target_compile_definitions(session_split_eval PRIVATE
+                           ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")

@@ -18,3 +18,5 @@ roachlab_add_gtest(data_evaluation_test SOURCES evaluation_test.cpp LIBS roachla
 roachlab_add_gtest(data_calibration_test SOURCES calibration_test.cpp LIBS roachlab_data
                    LABELS unit)
 roachlab_add_gtest(data_transfer_test SOURCES transfer_test.cpp LIBS roachlab_data LABELS unit)
+roachlab_add_gtest(data_session_split_test SOURCES session_split_test.cpp LIBS roachlab_data
+                   LABELS unit)

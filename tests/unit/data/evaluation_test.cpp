@@ -1,9 +1,10 @@
 // k-step evaluation, baselines, routing, and the data set -> training data conversion.
+#include "roachlab/data/evaluation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/training_data.hpp"
 
 using namespace roachlab;
@@ -56,6 +57,26 @@ TEST(DataEvaluation, ConstantVelocityIsExactOnStraightLinesAndNoChangeIsNot) {
     EXPECT_NEAR(nc.at(k)[data::Metric::kVelocity], 0.0, 1e-7);
   }
   EXPECT_THROW(cv.at(3), std::out_of_range);
+}
+
+TEST(DataEvaluation, PositionIsReportedInTheHorizontalPlaneAndIn3D) {
+  // x grows 1 cm and z 2 cm per step: no change misses sqrt(1 + 4) cm in 3-D, 1 cm in xy.
+  data::Dataset ds;
+  for (int k = 0; k < 6; ++k) {
+    state::State s{};
+    s[state::kX] = 0.01 * k;
+    s[state::kZ] = 0.02 * k;
+    s[state::kCosYaw] = s[state::kCosRoll] = s[state::kCosPitch] = 1.0;
+    s[state::kCosCrankL] = s[state::kCosCrankR] = 1.0;
+    ds.add_row(0.1 * k, 0, k, 0, s, {1.0, 1.0});
+  }
+  const data::Evaluation nc = data::evaluate("nc", data::no_change_predictor(), ds,
+                                             Matrix(0, static_cast<Eigen::Index>(ds.size())));
+  EXPECT_NEAR(nc.at(1)[data::Metric::kPositionXY], 0.01, 1e-6);
+  EXPECT_NEAR(nc.at(1)[data::Metric::kPosition], std::sqrt(0.0005), 1e-6);
+  EXPECT_NEAR(nc.at(5)[data::Metric::kPositionXY], 0.05, 1e-6);
+  EXPECT_STREQ(data::metric_name(data::Metric::kPositionXY), "position_xy");
+  EXPECT_STREQ(data::metric_name(data::Metric::kPosition), "position_3d");
 }
 
 TEST(DataEvaluation, HeadingErrorIsWrapped) {

@@ -221,15 +221,31 @@ double reference_multistep_loss(const DynamicsModel& model, const std::vector<La
       continue;
     ++chains;
     VecD s = d.states.col(i).cast<double>();
+    const bool heading = l.frame == Frame::kHeading;
     for (int j = 0; j < k; ++j) {
       VecD raw(l.input_dim());
       raw.head(l.network_state_dim()) = s.segment(l.skipped_leading, l.network_state_dim());
       raw.tail(l.action_dim) = d.actions.col(i + j).cast<double>();
+      const double cy = s(10), sy = s(11);  // the heading frame of s^(j)
+      if (heading) {                        // velocity into the heading frame, no heading input
+        raw(3 - l.skipped_leading) = cy * s(3) + sy * s(4);
+        raw(4 - l.skipped_leading) = -sy * s(3) + cy * s(4);
+        raw(10 - l.skipped_leading) = 1.0;
+        raw(11 - l.skipped_leading) = 0.0;
+      }
       const MatD x = ((raw - mi).array() / si.array()).matrix();
       const MatD c =
           model.conditioning_dim() > 0 ? MatD(d.conditioning.col(i + j).cast<double>()) : MatD();
       const VecD o = reference_forward(model, L, x, c).col(0);
-      s += (o.array() * so.array()).matrix() + mo;
+      VecD change = (o.array() * so.array()).matrix() + mo;
+      if (heading) {  // (x, y), (vx, vy), (cos, sin yaw) changes back to the world
+        for (const auto& p : {std::pair<int, int>{0, 1}, {3, 4}, {10, 11}}) {
+          const double a = change(p.first), b = change(p.second);
+          change(p.first) = cy * a - sy * b;
+          change(p.second) = sy * a + cy * b;
+        }
+      }
+      s += change;
       const VecD truth = (d.states.col(i + j) + d.deltas.col(i + j)).cast<double>();
       sum += ((s - truth).array() / so.array()).square().sum();
     }
@@ -238,14 +254,18 @@ double reference_multistep_loss(const DynamicsModel& model, const std::vector<La
 }
 
 void check_multistep_gradients(DynamicsModel& model, const TrainingData& d, int k) {
-  model.set_normalizers(Normalizer::fit(Matrix([&] {
-                          Matrix x(model.input_dim(), d.size());
-                          x.topRows(model.layout().network_state_dim()) =
-                              d.states.bottomRows(model.layout().network_state_dim());
-                          x.bottomRows(model.layout().action_dim) = d.actions;
-                          return x;
-                        }())),
-                        Normalizer::fit(d.deltas));
+  // normalisers of the data's raw inputs and changes (any fixed statistics do for the check)
+  Matrix x(model.input_dim(), d.size());
+  x.topRows(model.layout().network_state_dim()) =
+      d.states.bottomRows(model.layout().network_state_dim());
+  x.bottomRows(model.layout().action_dim) = d.actions;
+  Normalizer in = Normalizer::fit(x);
+  if (model.layout().frame == Frame::kHeading) {  // (1, 0) rows are constant there: std 1
+    Vector sd = in.stddev();
+    sd(10 - model.layout().skipped_leading) = sd(11 - model.layout().skipped_leading) = 1.0f;
+    in = Normalizer(in.mean(), sd);
+  }
+  model.set_normalizers(in, Normalizer::fit(d.deltas));
   LayerList grads;
   const double loss = multistep_loss_and_gradient(model, d, k, grads, 1);
   EXPECT_NEAR(multistep_loss(model, d, k, 1), loss, 1e-6 * loss);
@@ -306,6 +326,33 @@ TEST(LearningGradients, MultiStepLossOneHotMatchesFiniteDifferences) {
   for (auto& l : m.layers())
     l.bias.array() += 0.05f;
   check_multistep_gradients(m, d, 4);
+}
+
+TEST(LearningGradients, MultiStepLossHeadingFrameMatchesFiniteDifferences) {
+  // The heading frame rotates the inputs and the predicted changes with the predicted heading:
+  // the gradient flows through both rotations.
+  test::SyntheticOptions o;
+  o.rollouts = 3;
+  o.steps = 6;
+  const TrainingData d = test::make_synthetic_data(o);
+  for (int k : {1, 4}) {
+    PlainModelSettings s;
+    s.hidden = {7, 5};
+    s.layout.frame = Frame::kHeading;
+    PlainModel m(s);
+    test::randomize(m, 24);
+    check_multistep_gradients(m, d, k);
+  }
+  ImageModelSettings is = test::small_image();
+  is.layout.frame = Frame::kHeading;
+  is.conditioning_dim = 4;
+  ImageConditionedModel im(is);
+  test::randomize(im, 25);
+  for (auto& l : im.layers())
+    l.bias.array() += 0.05f;
+  test::SyntheticOptions o4 = o;
+  o4.terrains = 4;
+  check_multistep_gradients(im, test::make_synthetic_data(o4), 3);
 }
 
 // k = 1 is the one-step loss: the same value and gradient as loss_and_gradient on every sample.

@@ -123,6 +123,28 @@ TEST(LearningModelIo, EveryFlippedPayloadByteIsACorruptionError) {
   }
 }
 
+TEST(LearningModelIo, HeadingFrameModelsAreVersionTwoWorldModelsStayVersionOne) {
+  PlainModelSettings ps{{}, {5}, 3};
+  EXPECT_EQ(PlainModel(ps).to_bytes()[8], 1);  // unchanged bytes for the world frame
+  ps.layout.frame = Frame::kHeading;
+  PlainModel heading(ps);
+  test::randomize(heading, 5);
+  const auto bytes = heading.to_bytes();
+  EXPECT_EQ(bytes[8], 2);
+  const auto back = model_from_bytes(bytes);
+  EXPECT_EQ(back->layout().frame, Frame::kHeading);
+  EXPECT_EQ(back->to_bytes(), bytes);
+  OneHotModelSettings hs = test::small_one_hot();
+  hs.layout.frame = Frame::kHeading;
+  OneHotConditionedModel oh(hs);
+  EXPECT_EQ(model_from_bytes(oh.to_bytes())->layout().frame, Frame::kHeading);
+  // an unknown frame value is malformed
+  auto bad = bytes;
+  put_u32(bad, 24 + 16, 7);
+  reseal(bad);
+  EXPECT_EQ(reason_of(bad), Reason::kMalformed);
+}
+
 TEST(LearningModelIo, HeaderProblemsAreNamed) {
   const auto bytes = PlainModel(PlainModelSettings{{}, {3}, 1}).to_bytes();
   auto magic = bytes;
@@ -130,13 +152,13 @@ TEST(LearningModelIo, HeaderProblemsAreNamed) {
   EXPECT_EQ(reason_of(magic), Reason::kBadMagic);
 
   auto version = bytes;
-  put_u32(version, 8, 2);
+  put_u32(version, 8, 3);
   reseal(version);
   EXPECT_EQ(reason_of(version), Reason::kUnsupportedVersion);
   try {
     model_from_bytes(version);
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 3"), std::string::npos) << e.what();
   }
 
   auto kind = bytes;

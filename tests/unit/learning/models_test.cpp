@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "roachlab/learning/frame.hpp"
 #include "test_helpers.hpp"
 
 namespace roachlab::learning {
@@ -198,6 +199,63 @@ TEST(LearningFolding, DifferentFeaturesGiveDifferentModels) {
   const Matrix a = fold(m, test::random_matrix(6, 1, 27)).predict(state, action);
   const Matrix b = fold(m, test::random_matrix(6, 1, 28)).predict(state, action);
   EXPECT_GT((a - b).norm(), 1e-3 * a.norm());
+}
+
+// Rotate states about the world z axis by `a`: position, velocity and heading turn with it.
+Matrix rotated(const Matrix& states, double a) {
+  Matrix out = states;
+  const float c = static_cast<float>(std::cos(a)), s = static_cast<float>(std::sin(a));
+  for (Eigen::Index j = 0; j < states.cols(); ++j)
+    for (const auto& p : kFramePairs) {
+      out(p[0], j) = c * states(p[0], j) - s * states(p[1], j);
+      out(p[1], j) = s * states(p[0], j) + c * states(p[1], j);
+    }
+  return out;
+}
+
+// Random states with a unit (cos, sin) heading.
+Matrix random_states(int n, std::uint64_t seed) {
+  Matrix st = test::random_matrix(24, n, seed);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const float yaw = 3.0f * st(10, j);
+    st(10, j) = std::cos(yaw);
+    st(11, j) = std::sin(yaw);
+  }
+  return st;
+}
+
+TEST(LearningModels, HeadingFramePredictionsTurnWithTheWorld) {
+  // A heading-frame model's prediction for a rotated state is the rotated prediction: the
+  // (x, y), (vx, vy), (cos, sin yaw) changes turn, every other row is the same. A world-frame
+  // model with the same weights has no such symmetry.
+  const Matrix st = random_states(16, 31);
+  const Matrix act = test::random_matrix(2, 16, 32);
+  for (Frame frame : {Frame::kHeading, Frame::kWorld}) {
+    PlainModelSettings ps;
+    ps.hidden = {20, 20};
+    ps.layout.frame = frame;
+    PlainModel m(ps);
+    test::randomize(m, 33);
+    const double a = 0.9;
+    const Matrix d0 = m.predict(st, act);
+    const Matrix d1 = m.predict(rotated(st, a), act);
+    const Matrix expect = rotated(d0, a);  // the change rotates like a state
+    const double err = (d1 - expect).norm() / expect.norm();
+    if (frame == Frame::kHeading)
+      EXPECT_LT(err, 1e-5);
+    else
+      EXPECT_GT(err, 1e-2);
+  }
+}
+
+TEST(LearningModels, HeadingFrameNeedsTheRoachlabStateRows) {
+  PlainModelSettings ps;
+  ps.layout.frame = Frame::kHeading;
+  ps.layout.state_dim = 8;
+  EXPECT_THROW(PlainModel{ps}, std::invalid_argument);
+  ps.layout.state_dim = 24;
+  ps.layout.skipped_leading = 5;  // vx, vy not network inputs
+  EXPECT_THROW(PlainModel{ps}, std::invalid_argument);
 }
 
 }  // namespace

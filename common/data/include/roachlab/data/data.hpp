@@ -6,5 +6,6 @@
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/session_split.hpp"
 #include "roachlab/data/training_data.hpp"
 #include "roachlab/data/transfer.hpp"

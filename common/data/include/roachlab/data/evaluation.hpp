@@ -8,7 +8,8 @@
 // and all models at the same k use the same starts.
 //
 // Error metrics (root mean square over the starts; units of the state, roachlab/state/state.hpp):
-//   position     [m]     norm of the 3-D position error (x, y, z)
+//   position_3d  [m]     norm of the 3-D position error (x, y, z)
+//   position_xy  [m]     norm of the horizontal position error (x, y): what path following sees
 //   velocity     [m/s]   norm of the 3-D world velocity error
 //   heading      [rad]   wrapped yaw error, yaw = atan2(sin_yaw, cos_yaw) of each state
 //   attitude     [rad]   wrapped roll and pitch errors, pooled (root mean over both)
@@ -39,8 +40,8 @@ using StepPredictor =
     std::function<learning::Matrix(const learning::Matrix& states, const learning::Matrix& actions,
                                    const learning::Matrix& conditioning)>;
 
-// The model's predict() (its workspace path, `threads` worker threads (std::thread) splitting the columns);
-// keeps a reference to `model` (it must outlive the predictor). Plain models ignore the
+// The model's predict() (its workspace path, `threads` worker threads (std::thread) splitting the
+// columns); keeps a reference to `model` (it must outlive the predictor). Plain models ignore the
 // conditioning. Not thread-safe (one workspace per predictor).
 StepPredictor model_predictor(const learning::DynamicsModel& model, int threads = 1);
 // Baseline: s(t+1) = s(t).
@@ -54,7 +55,8 @@ StepPredictor constant_velocity_predictor(double dt = 0.1);
 StepPredictor terrain_routed_predictor(std::vector<StepPredictor> per_label);
 
 enum class Metric : int {
-  kPosition,
+  kPosition,  // 3-D
+  kPositionXY,
   kVelocity,
   kHeading,
   kAttitude,
@@ -63,7 +65,7 @@ enum class Metric : int {
   kCrankRate,
   kMotor,
 };
-inline constexpr int kMetricCount = 8;
+inline constexpr int kMetricCount = 9;
 const char* metric_name(Metric m);
 const char* metric_unit(Metric m);
 

@@ -2,11 +2,12 @@
 //
 //   offset  size  field
 //   0       8     magic "RLDYNMDL"
-//   8       4     u32 format version (kFormatVersion)
+//   8       4     u32 format version: 1, or 2 for a model whose frame is not the world's
 //   12      4     u32 model kind (ModelKind)
 //   16      8     u64 payload size P in bytes
 //   24      P     payload:
 //                   u32 state_dim, u32 skipped_leading, u32 action_dim, u32 conditioning_dim
+//                   (version 2 only) u32 frame (Frame: 0 world, 1 heading)
 //                   u32 n, i32 architecture[n]          (DynamicsModel::architecture())
 //                   input normaliser:  u32 dim, f32 mean[dim], f32 stddev[dim]
 //                   output normaliser: u32 dim, f32 mean[dim], f32 stddev[dim]
@@ -30,7 +31,9 @@
 
 namespace roachlab::learning {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+// The newest version this build reads and writes; it writes version 1 (the same bytes as before
+// the frame existed) for world-frame models, so older builds read them.
+inline constexpr std::uint32_t kFormatVersion = 2;
 inline constexpr char kMagic[8] = {'R', 'L', 'D', 'Y', 'N', 'M', 'D', 'L'};
 
 class ModelFormatError : public std::runtime_error {
