@@ -81,9 +81,11 @@ TEST(DataSessionSplit, RealLabLogsSplitInTimeWithNoSessionOnBothSides) {
   for (const std::string& t : s.test_sessions) {
     EXPECT_EQ(train.count(t), 0u) << t;
     const std::string terrain = t.substr(0, t.find('_'));
-    for (const std::string& r : s.train_sessions)
-      if (r.substr(0, r.find('_')) == terrain)
+    for (const std::string& r : s.train_sessions) {
+      if (r.substr(0, r.find('_')) == terrain) {
         EXPECT_LT(r, t) << "training session " << r << " is not earlier than " << t;
+      }
+    }
   }
   for (std::int32_t id : s.test)
     EXPECT_EQ(train.count(data::session_of(ds, id)), 0u);
