@@ -1,11 +1,16 @@
 #include "learning_verbs.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <thread>
 #include <utility>
 
@@ -16,6 +21,7 @@
 #include "roachlab/data/lab_import.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
+#include "roachlab/learning/frame.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/learning/training.hpp"
@@ -31,6 +37,31 @@
 namespace roachlab::cli {
 
 namespace {
+
+// A loss for the console: "-" when there is none (no validation split), not "nan".
+std::string loss_text(double loss) {
+  if (!std::isfinite(loss))
+    return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.5f", loss);
+  return buf;
+}
+
+// Refuses, before any work, an output path that cannot be written: its folder must exist and be
+// writable, and an existing file must be writable.
+void check_writable(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw std::invalid_argument("--out " + path + ": folder " + dir.string() + " does not exist");
+  if (std::filesystem::is_directory(p, ec))
+    throw std::invalid_argument("--out " + path + ": is a folder, expected a file name");
+  const bool exists = std::filesystem::exists(p, ec);
+  if (::access(exists ? p.c_str() : dir.c_str(), W_OK) != 0)
+    throw std::invalid_argument("--out " + path + ": " + (exists ? p : dir).string() +
+                                " is not writable");
+}
 
 // Wall-clock pacing for `follow --paced`: each act() starts on the next 100 ms boundary, as in
 // the live planner's loop (so the CPU idles between steps), and the planning time is the inner
@@ -158,14 +189,27 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->check(CLI::ExistingDirectory)
         ->capture_default_str();
     cmd->add_option("--out", *out, "Dataset folder to write")->required();
-    verbs.push_back({cmd, [folder, out] {
-                       data::LabImportReport report;
-                       const auto ds = data::import_lab_logs(*folder, {}, &report);
-                       data::write_dataset(*out, ds);
-                       std::printf("%zu rows from %s -> %s\n", ds.size(), folder->c_str(),
-                                   out->c_str());
-                       return 0;
-                     }});
+    auto terrains = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--terrain", *terrains,
+                    "Import only this terrain's log (repeat for several; default: all four)")
+        ->check(CLI::IsMember(data::LabImportOptions{}.terrains));
+    auto force = std::make_shared<bool>(false);
+    cmd->add_flag("--force", *force, "Overwrite a data set already in --out");
+    verbs.push_back(
+        {cmd, [folder, out, terrains, force] {
+           if (!*force && std::filesystem::exists(std::filesystem::path(*out) / "meta.json"))
+             throw std::invalid_argument("--out " + *out +
+                                         " already holds a data set: --force to "
+                                         "overwrite it");
+           data::LabImportOptions options;
+           if (!terrains->empty())
+             options.terrains = *terrains;
+           data::LabImportReport report;
+           const auto ds = data::import_lab_logs(*folder, options, &report);
+           data::write_dataset(*out, ds);
+           std::printf("%zu rows from %s -> %s\n", ds.size(), folder->c_str(), out->c_str());
+           return 0;
+         }});
   }
   // ---------------------------------------------------------------------------- train
   {
@@ -197,13 +241,38 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->check(roachlab::cli_checks::Range(0.0, 0.9))
         ->capture_default_str();
     cmd->add_flag("--input-noise", *noise, "Gaussian input noise (noise-to-signal 0.01)");
+    cmd->add_option("--rollout-steps", ts->rollout_steps,
+                    "Multi-step loss over K transitions rolled out open loop (1: the one-step "
+                    "loss, the paper's; docs/learning.md)")
+        ->check(roachlab::cli_checks::Range(1, 50))
+        ->capture_default_str();
+    auto frame = std::make_shared<std::string>("world");
+    cmd->add_option("--frame", *frame,
+                    "world (the paper's) or heading (yaw-invariant inputs and changes)")
+        ->check(CLI::IsMember({"world", "heading"}))
+        ->capture_default_str();
+    cmd->add_option("--patience", ts->patience,
+                    "Early stopping: stop after this many epochs without a lower validation loss "
+                    "(0: run every epoch; needs --validation > 0)")
+        ->check(roachlab::cli_checks::Range(0, 10000))
+        ->capture_default_str();
+    cmd->add_flag("--keep-best", ts->keep_best_epoch,
+                  "Keep the epoch with the lowest validation loss (needs --validation > 0)");
+    auto terrain = std::make_shared<std::string>();
+    cmd->add_option("--terrain", *terrain,
+                    "Train on the rollouts of this terrain only (a name of the data set's "
+                    "terrains, e.g. carpet)");
     auto weights = std::make_shared<std::string>();
     cmd->add_option("--output-weights", *weights,
                     "Loss weight per output, NAME=W,...: a state name, 'planar' (x, y, vx, vy, "
                     "cos_yaw, sin_yaw, wz) or 'rest'; unnamed outputs weigh 1 (docs/learning.md)");
     verbs.push_back(
-        {cmd, [data_dirs, kind, out, ts, noise, weights] {
+        {cmd, [data_dirs, kind, out, ts, noise, weights, frame, terrain] {
            ts->output_weights = data::parse_output_weights(*weights);
+           if ((ts->patience > 0 || ts->keep_best_epoch) && !(ts->validation_fraction > 0.0))
+             throw std::invalid_argument(
+                 "--patience and --keep-best need a validation split (--validation > 0)");
+           check_writable(*out);
            // Several --data folders: the library joins them (same features, terrains and
            // period, or a clear error; each folder's rollouts renumbered after the previous).
            std::vector<data::Dataset> parts;
@@ -219,27 +288,45 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              throw std::invalid_argument("--data: " + std::string(e.what()) +
                                          " (part k is the k-th --data folder, from 0)");
            }
+           if (!terrain->empty()) {
+             try {
+               ds = data::select_terrain(ds, *terrain);
+             } catch (const std::invalid_argument& e) {
+               throw std::invalid_argument("--terrain: " + std::string(e.what()));
+             }
+           }
            const data::ModelKindEntry& entry = data::model_kind(*kind);
            std::unique_ptr<learning::DynamicsModel> model;
            try {
-             model = entry.make(ds.info, learning::PlainModelSettings{}.seed);
+             model = entry.create(ds.info, learning::PlainModelSettings{}.seed,
+                                  data::frame_from_name(*frame));
+             if (entry.conditioning == data::Conditioning::kOneHot)
+               data::check_terrain_labels(ds);
            } catch (const std::invalid_argument& e) {
              throw std::invalid_argument("--model " + *kind + ": " + e.what());
            }
            const auto td = data::to_training_data(ds, entry.conditioning);
            ts->input_noise = *noise;
            ts->on_epoch = [total = ts->epochs](const learning::EpochReport& e) {
-             std::printf("epoch %3d/%d  train %.5f  validation %.5f  (%.1f s)\n", e.epoch, total,
-                         e.train_loss, e.validation_loss, e.elapsed_seconds);
+             std::printf("epoch %3d/%d  train %.5f  validation %s  (%.1f s)\n", e.epoch, total,
+                         e.train_loss, loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
              std::fflush(stdout);
            };
            const auto result = learning::train(*model, td, *ts);
            model->save(*out);
+           std::string how = std::to_string(result.history.size()) + " epochs";
+           if (result.stopped_early)
+             how += " (stopped early)";
+           if (result.restored_best)
+             how += ", kept epoch " + std::to_string(result.best_epoch) + " (validation " +
+                    loss_text(result.final_validation_loss()) + ")";
            std::printf(
-               "%s model, %lld training / %lld validation samples, %.1f s "
-               "-> %s\n",
-               kind->c_str(), static_cast<long long>(result.train_samples),
-               static_cast<long long>(result.validation_samples), result.seconds, out->c_str());
+               "%s model (%s frame, %d-step loss), %lld training / %lld validation samples, %s, "
+               "%.1f s -> %s\n",
+               kind->c_str(), learning::to_string(model->layout().frame), ts->rollout_steps,
+               static_cast<long long>(result.train_samples),
+               static_cast<long long>(result.validation_samples), how.c_str(), result.seconds,
+               out->c_str());
            return 0;
          }});
   }
@@ -247,25 +334,75 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
   {
     auto data_dir = std::make_shared<std::string>();
     auto model_file = std::make_shared<std::string>();
+    auto ks = std::make_shared<std::vector<int>>(std::vector<int>{1, 5, 10});
+    auto per_terrain = std::make_shared<bool>(false);
+    auto json = std::make_shared<std::string>();
     auto* cmd = app.add_subcommand(
         "evaluate-model", "k-step prediction error of a model on a dataset, beside baselines");
     cmd->add_option("--data", *data_dir, "Dataset folder")
         ->required()
         ->check(CLI::ExistingDirectory);
     cmd->add_option("--model", *model_file, "Model file")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--k", *ks, "Horizons in steps, comma-separated (each 1-50)")
+        ->delimiter(',')
+        ->check(roachlab::cli_checks::Range(1, 50))
+        ->capture_default_str();
+    cmd->add_flag("--per-terrain", *per_terrain,
+                  "Also evaluate each terrain's rollouts on their own");
+    cmd->add_option("--json", *json,
+                    "Also write every figure to this file as JSON (groups: all, then each "
+                    "terrain with --per-terrain)");
     verbs.push_back(
-        {cmd, [data_dir, model_file] {
+        {cmd, [data_dir, model_file, ks, per_terrain, json] {
+           if (!json->empty())
+             check_writable(*json);
            const auto ds = data::load_dataset(*data_dir);
            const auto model = learning::load_model(*model_file);
            const auto cond = data::conditioning_of(*model);
+           if (cond == data::Conditioning::kOneHot)
+             data::check_terrain_labels(ds);
            const auto c = data::conditioning_matrix(ds, cond);
-           std::vector<data::Evaluation> evs;
-           evs.push_back(data::evaluate("no change", data::no_change_predictor(), ds, c));
-           evs.push_back(
-               data::evaluate("constant velocity", data::constant_velocity_predictor(), ds, c));
-           evs.push_back(data::evaluate(*model_file, data::model_predictor(*model), ds, c));
-           for (int k : {1, 5, 10}) {
-             std::printf("k = %d\n%s\n", k, data::evaluation_table(evs, k).c_str());
+           // The model's name: its file name without the folder and the extension.
+           const std::string name = std::filesystem::path(*model_file).stem().string();
+           data::EvaluationSettings es;
+           es.horizons = *ks;
+           auto evaluate_on = [&](const std::vector<std::int32_t>& ids) {
+             std::vector<data::Evaluation> evs;
+             evs.push_back(
+                 data::evaluate("no change", data::no_change_predictor(), ds, c, ids, es));
+             evs.push_back(data::evaluate("constant velocity", data::constant_velocity_predictor(),
+                                          ds, c, ids, es));
+             evs.push_back(data::evaluate(name, data::model_predictor(*model), ds, c, ids, es));
+             return evs;
+           };
+           std::vector<data::EvaluationGroup> groups;
+           groups.push_back({"all", evaluate_on({})});
+           if (*per_terrain) {
+             for (std::size_t label = 0; label < ds.info.terrain_names.size(); ++label) {
+               std::vector<std::int32_t> ids;
+               for (const data::RolloutRange& r : data::rollout_ranges(ds))
+                 if (ds.terrain[r.begin] == static_cast<std::int32_t>(label))
+                   ids.push_back(r.id);
+               if (!ids.empty())
+                 groups.push_back({ds.info.terrain_names[label], evaluate_on(ids)});
+             }
+           }
+           std::printf("model %s (%s, %s frame) on %s\n", name.c_str(),
+                       learning::to_string(model->kind()),
+                       learning::to_string(model->layout().frame), data_dir->c_str());
+           for (const auto& g : groups) {
+             for (int k : *ks) {
+               if (groups.size() > 1)
+                 std::printf("%s, ", g.name.c_str());
+               std::printf("k = %d\n%s\n", k, data::evaluation_table(g.evaluations, k).c_str());
+             }
+           }
+           if (!json->empty()) {
+             std::ofstream out(*json);
+             out << data::evaluation_json(groups);
+             if (!out.flush())
+               throw std::runtime_error("--json " + *json + ": write failed");
+             std::printf("figures -> %s\n", json->c_str());
            }
            return 0;
          }});

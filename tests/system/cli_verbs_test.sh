@@ -9,7 +9,11 @@
 #                   checks the pipeline, not generalisation); an image model on a data set
 #                   without features exits 2
 #   evaluate-model  prints the k = 5 and k = 10 tables with both baselines; a truncated model file
-#                   is an error that says so
+#                   is an error that says so; --k, --per-terrain and --json give every terrain's
+#                   figures at the asked horizons, xy and 3-D position both named
+#   model options   train --frame heading --rollout-steps --patience --keep-best, --terrain
+#                   (and an unknown one), an unwritable --out refused before training, no "nan"
+#                   without validation; import-lab --terrain, and --force to overwrite
 #   follow          the MPC with a model trained on collected data and the differential drive
 #                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
 #   record          refuses a folder that already holds a data set unless --append (exit 2),
@@ -76,7 +80,7 @@ expect_error 1 "carpet.csv:[0-9]*: .*columns" import-lab --logs badlogs --out ba
 # The k = 5 table's position column (3rd cell) for the constant-velocity baseline and the model.
 k5() { awk -v row="$1" '/^\| k = 5 \|/ {t=1; next} /^k = 10/ {t=0} t && index($0, "| " row " |") == 1 {split($0, c, "|"); gsub(/ /, "", c[4]); print c[4]}' eval.txt; }
 cv=$(k5 "constant velocity")
-model=$(k5 "real.model")
+model=$(k5 "real")
 if [ -n "$cv" ] && [ -n "$model" ] && awk -v m="$model" -v c="$cv" 'BEGIN {exit !(m < c)}'; then
   pass "evaluate-model: k = 5 position error $model m < constant velocity $cv m"
 else
@@ -86,6 +90,64 @@ fi
 grep -q "^| no change |" eval.txt && grep -q "^k = 10" eval.txt &&
   pass "evaluate-model: both baselines and k = 10" || fail "evaluate-model: tables incomplete"
 expect_error 2 "needs a data set with terrain features" train --data sim --model image --out img.model
+
+# ---- model options (issue 17): frame, multi-step loss, early stopping, terrain filter, --out
+"$roachlab" train --data real --out opt.model --epochs 6 --frame heading --rollout-steps 3 \
+  --validation 0.2 --patience 2 --keep-best >opt.txt
+if grep -q "heading frame, 3-step loss" opt.txt && grep -q "kept epoch\|6 epochs" opt.txt; then
+  pass "train --frame heading --rollout-steps 3 --patience 2 --keep-best: $(tail -n 1 opt.txt | cut -c1-90)"
+else
+  fail "train with the model options: $(tail -n 2 opt.txt)"
+fi
+"$roachlab" evaluate-model --data real --model opt.model --k 2,7 --per-terrain --json opt.json >opt_eval.txt
+if python3 - opt.json <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+groups = [g["group"] for g in d["groups"]]
+assert groups == ["all", "carpet", "styrofoam", "gravel", "turf"], groups
+for g in d["groups"]:
+    names = [e["name"] for e in g["evaluations"]]
+    assert names == ["no change", "constant velocity", "opt"], names
+    for e in g["evaluations"]:
+        assert [h["k"] for h in e["horizons"]] == [2, 7]
+        for h in e["horizons"]:
+            assert h["starts"] > 0 and 0 < h["position_xy"] <= h["position_3d"], h
+model = d["groups"][0]["evaluations"][2]["horizons"][1]
+cv = d["groups"][0]["evaluations"][1]["horizons"][1]
+assert model["position_xy"] < cv["position_xy"], (model, cv)
+PY
+then
+  pass "evaluate-model --k 2,7 --per-terrain --json: every terrain, both horizons, xy <= 3-D, model < constant velocity"
+else
+  fail "evaluate-model --json: $(head -c 300 opt.json)"
+fi
+grep -q "heading frame" opt_eval.txt && grep -q "^turf, k = 7" opt_eval.txt &&
+  pass "evaluate-model names the frame and prints per-terrain tables" ||
+  fail "evaluate-model output: $(head -n 3 opt_eval.txt)"
+"$roachlab" train --data real --terrain turf --out turf.model --epochs 1 --validation 0 >turf.txt
+turf_samples=$(sed -n 's/.*, \([0-9]*\) training.*/\1/p' turf.txt)
+all_samples=$(sed -n 's/.*, \([0-9]*\) training.*/\1/p' opt.txt)
+if [ -n "$turf_samples" ] && [ "$turf_samples" -gt 1000 ] && [ "$turf_samples" -lt 12000 ]; then
+  pass "train --terrain turf: $turf_samples training samples"
+else
+  fail "train --terrain turf: '$turf_samples' samples: $(tail -n 1 turf.txt)"
+fi
+if grep -qi "nan" turf.txt; then fail "train --validation 0 printed nan: $(grep -i nan turf.txt | head -n 1)"; else pass "train --validation 0: no nan"; fi
+expect_error 2 "terrain 'lava' is not in this data set" train --data real --terrain lava --out x.model
+expect_error 2 "does not exist" train --data real --out nowhere/x.model
+! grep -q epoch "$work/out.txt" && pass "train: an unwritable --out is refused before training" ||
+  fail "train trained before refusing --out"
+expect_error 2 "need a validation split" train --data real --out x.model --patience 3 --validation 0
+expect_error 2 "already holds a data set: --force" import-lab --logs "$logs" --out real
+"$roachlab" import-lab --logs "$logs" --out turf_only --terrain turf >import_turf.txt
+turf_rows=$(rows_of turf_only)
+if [ "$turf_rows" -gt 5000 ] && [ "$turf_rows" -lt 12000 ]; then
+  pass "import-lab --terrain turf: $turf_rows rows"
+else
+  fail "import-lab --terrain turf wrote $turf_rows rows"
+fi
+"$roachlab" import-lab --logs "$logs" --out turf_only --terrain turf --force >/dev/null &&
+  pass "import-lab --force overwrites" || fail "import-lab --force failed"
 head -c 5000 real.model >trunc.model
 expect_error 1 "truncated" evaluate-model --data real --model trunc.model
 

@@ -98,6 +98,39 @@ Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids)
   return out;
 }
 
+Dataset select_terrain(const Dataset& ds, const std::string& name) {
+  const auto& names = ds.info.terrain_names;
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) {
+    std::string known;
+    for (const auto& n : names)
+      known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("terrain '" + name + "' is not in this data set (" +
+                                (known.empty() ? std::string("it has no terrain names") : known) +
+                                ")");
+  }
+  const auto label = static_cast<std::int32_t>(it - names.begin());
+  std::vector<std::int32_t> ids;
+  for (const RolloutRange& r : rollout_ranges(ds))
+    if (ds.terrain[r.begin] == label)
+      ids.push_back(r.id);
+  if (ids.empty())
+    throw std::invalid_argument("no rollout of this data set is on terrain '" + name + "'");
+  return select_rollouts(ds, ids);
+}
+
+void check_terrain_labels(const Dataset& ds) {
+  const auto n = static_cast<std::int32_t>(ds.info.terrain_names.size());
+  std::size_t bad = 0;
+  for (const std::int32_t t : ds.terrain)
+    if (t < 0 || t >= n)
+      ++bad;
+  if (bad > 0)
+    throw std::invalid_argument(std::to_string(bad) + " of " + std::to_string(ds.size()) +
+                                " rows have no terrain label (a one-hot model needs one on every "
+                                "row; record with --terrain or import the lab logs)");
+}
+
 namespace {
 
 // concat_datasets / join_datasets: with `renumber`, part k's rollout ids are shifted past every

@@ -6,28 +6,34 @@ namespace roachlab::data {
 
 namespace {
 
-std::unique_ptr<learning::DynamicsModel> make_plain(const DatasetInfo&, std::uint64_t seed) {
+std::unique_ptr<learning::DynamicsModel> make_plain(const DatasetInfo&, std::uint64_t seed,
+                                                    learning::Frame frame) {
   learning::PlainModelSettings s;
   s.seed = seed;
+  s.layout.frame = frame;
   return std::make_unique<learning::PlainModel>(s);
 }
 
-std::unique_ptr<learning::DynamicsModel> make_onehot(const DatasetInfo& ds, std::uint64_t seed) {
+std::unique_ptr<learning::DynamicsModel> make_onehot(const DatasetInfo& ds, std::uint64_t seed,
+                                                     learning::Frame frame) {
   if (ds.terrain_names.empty())
     throw std::invalid_argument("a one-hot model needs a data set with terrain names");
   learning::OneHotModelSettings s;
   s.conditioning_dim = static_cast<int>(ds.terrain_names.size());
   s.seed = seed;
+  s.layout.frame = frame;
   return std::make_unique<learning::OneHotConditionedModel>(s);
 }
 
-std::unique_ptr<learning::DynamicsModel> make_image(const DatasetInfo& ds, std::uint64_t seed) {
+std::unique_ptr<learning::DynamicsModel> make_image(const DatasetInfo& ds, std::uint64_t seed,
+                                                    learning::Frame frame) {
   if (ds.feature_dim <= 0)
     throw std::invalid_argument(
         "an image model needs a data set with terrain features (none in this one)");
   learning::ImageModelSettings s;
   s.conditioning_dim = ds.feature_dim;
   s.seed = seed;
+  s.layout.frame = frame;
   return std::make_unique<learning::ImageConditionedModel>(s);
 }
 
@@ -71,6 +77,13 @@ const ModelKindEntry& model_kind(learning::ModelKind kind) {
     if (kind == e.kind)
       return e;
   throw std::invalid_argument("unknown model kind " + std::to_string(static_cast<unsigned>(kind)));
+}
+
+learning::Frame frame_from_name(const std::string& name) {
+  for (learning::Frame f : {learning::Frame::kWorld, learning::Frame::kHeading})
+    if (name == learning::to_string(f))
+      return f;
+  throw std::invalid_argument("unknown model frame '" + name + "' (world, heading)");
 }
 
 Conditioning conditioning_of(const learning::DynamicsModel& model) {

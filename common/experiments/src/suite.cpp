@@ -304,7 +304,7 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
     SuiteModel m;
     const data::ModelKindEntry& kind = data::model_kind(r.kind);
     m.conditioning = kind.conditioning;
-    m.model = kind.make(joined.info, mix(s.seed ^ hash_string(id)));
+    m.model = kind.create(joined.info, mix(s.seed ^ hash_string(id)));
     const learning::TrainingData td = data::to_training_data(joined, m.conditioning);
     learning::TrainSettings ts;
     ts.epochs = s.epochs;

@@ -32,7 +32,8 @@ void network_state_rows(const StateLayout& l, const ConstMatrixRef& state, Matri
     return;
   const int skip = l.skipped_leading;
   for (Eigen::Index j = 0; j < state.cols(); ++j) {
-    const float c = state(kFrameRowCosYaw, j), s = state(kFrameRowSinYaw, j);
+    float c = 1, s = 0, r = 0;
+    unit_heading(state(kFrameRowCosYaw, j), state(kFrameRowSinYaw, j), &c, &s, &r);
     const float vx = state(kFrameRowVx, j), vy = state(kFrameRowVy, j);
     rows(kFrameRowVx - skip, j) = c * vx + s * vy;
     rows(kFrameRowVy - skip, j) = -s * vx + c * vy;
@@ -46,8 +47,10 @@ void rotate_change(const StateLayout& l, const ConstMatrixRef& state, MatrixRef 
   if (l.frame != Frame::kHeading)
     return;
   for (Eigen::Index j = 0; j < state.cols(); ++j) {
-    const float c = state(kFrameRowCosYaw, j);
-    const float s = to_world ? state(kFrameRowSinYaw, j) : -state(kFrameRowSinYaw, j);
+    float c = 1, s = 0, r = 0;
+    unit_heading(state(kFrameRowCosYaw, j), state(kFrameRowSinYaw, j), &c, &s, &r);
+    if (!to_world)
+      s = -s;
     for (const auto& p : kFramePairs) {
       const float a = change(p[0], j), b = change(p[1], j);
       change(p[0], j) = c * a - s * b;

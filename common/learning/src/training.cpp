@@ -237,7 +237,8 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
       const Matrix& st = w.state[jj];
       const Matrix& ch = w.change[jj];
       for (Eigen::Index c = 0; c < nb; ++c) {
-        const float cy = st(kFrameRowCosYaw, c), sy = st(kFrameRowSinYaw, c);
+        float cy = 1, sy = 0, r = 0;
+        unit_heading(st(kFrameRowCosYaw, c), st(kFrameRowSinYaw, c), &cy, &sy, &r);
         for (const auto& p : kFramePairs) {
           const float g1 = w.g(p[0], c), g2 = w.g(p[1], c);
           const float b1 = ch(p[0], c), b2 = ch(p[1], c);
@@ -271,7 +272,8 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
         const int rvx = kFrameRowVx - skip, rvy = kFrameRowVy - skip;
         const int rc = kFrameRowCosYaw - skip, rs = kFrameRowSinYaw - skip;
         for (Eigen::Index c = 0; c < nb; ++c) {
-          const float cy = st(kFrameRowCosYaw, c), sy = st(kFrameRowSinYaw, c);
+          float cy = 1, sy = 0, r = 0;
+          unit_heading(st(kFrameRowCosYaw, c), st(kFrameRowSinYaw, c), &cy, &sy, &r);
           const float vx = st(kFrameRowVx, c), vy = st(kFrameRowVy, c);
           const float h1 = w.d_x(rvx, c), h2 = w.d_x(rvy, c);
           w.d_x(rvx, c) = cy * h1 - sy * h2;  // (vx, vy) rows: R h
@@ -280,6 +282,14 @@ double multistep_batch(const DynamicsModel& model, const TrainingData& d,
           w.d_x(rs, c) = 0.0f;
           w.gcs(0, c) += h1 * vx + h2 * vy;
           w.gcs(1, c) += h1 * vy - h2 * vx;
+          // gcs holds dL / d(unit heading u); through u = (c, s) / r: (g - u (u . g)) / r
+          if (r > 1e-12f) {
+            const float dot = cy * w.gcs(0, c) + sy * w.gcs(1, c);
+            w.gcs(0, c) = (w.gcs(0, c) - cy * dot) / r;
+            w.gcs(1, c) = (w.gcs(1, c) - sy * dot) / r;
+          } else {
+            w.gcs(0, c) = w.gcs(1, c) = 0.0f;
+          }
         }
         w.g.middleRows(skip, ns) += w.d_x.topRows(ns);
         w.g.row(kFrameRowCosYaw) += w.gcs.row(0);
@@ -597,19 +607,31 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
     rep.elapsed_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.history.push_back(rep);
+    const bool finite = std::isfinite(rep.train_loss);
+    const bool improved =
+        finite && std::isfinite(rep.validation_loss) && rep.validation_loss < best_loss;
+    if (improved) {  // snapshot before anything else can touch the layers
+      best_loss = rep.validation_loss;
+      result.best_epoch = epoch;
+      since_best = 0;
+      if (s.keep_best_epoch)
+        best_layers = model.layers();
+    }
     if (s.on_epoch)
       s.on_epoch(rep);
-    if (std::isfinite(rep.validation_loss)) {
-      if (rep.validation_loss < best_loss) {
-        best_loss = rep.validation_loss;
-        result.best_epoch = epoch;
-        since_best = 0;
-        if (s.keep_best_epoch)
-          best_layers = model.layers();
-      } else if (s.patience > 0 && ++since_best >= s.patience && epoch < s.epochs) {
-        result.stopped_early = true;
-        break;
-      }
+    if (!finite) {
+      // Diverged (the multi-step loss can, when a rollout runs away): the layers hold NaNs or
+      // infinities, so they are never returned as they are.
+      result.diverged = true;
+      if (!(s.keep_best_epoch && result.best_epoch != 0))
+        throw std::runtime_error("training diverged in epoch " + std::to_string(epoch) +
+                                 " (loss not finite); lower the learning rate or the rollout "
+                                 "steps, or keep the best epoch (keep_best_epoch)");
+      break;
+    }
+    if (!improved && s.patience > 0 && ++since_best >= s.patience && epoch < s.epochs) {
+      result.stopped_early = true;  // also when the validation loss is not finite
+      break;
     }
   }
   if (s.keep_best_epoch && result.best_epoch != 0) {

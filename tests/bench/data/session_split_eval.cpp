@@ -46,6 +46,7 @@ struct Variant {
   std::string what;
   std::function<void(learning::TrainSettings&, int epochs)> apply;
   learning::Frame frame = learning::Frame::kWorld;
+  int members = 1;  // > 1: an ensemble of this many, each with its own seed, predicting the mean
 };
 
 std::vector<Variant> all_variants() {
@@ -83,6 +84,14 @@ std::vector<Variant> all_variants() {
          t.rollout_steps = 5;
        },
        learning::Frame::kHeading},
+      {"ens5hfms5es", "5-member ensemble (mean) of hfms5es",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+       },
+       learning::Frame::kHeading, 5},
+      {"ens5", "5-member ensemble (mean) of the paper's model",
+       [](learning::TrainSettings&, int) {}, learning::Frame::kWorld, 5},
       {"hfms10es", "heading frame, multi-step loss k = 10, early stopping",
        [es](learning::TrainSettings& t, int epochs) {
          es(t, epochs);
@@ -222,20 +231,42 @@ int main(int argc, char** argv) {
   std::map<std::string, std::vector<Figures>> results;
   for (const Variant& v : variants) {
     for (std::uint64_t seed : o.seeds) {
-      learning::PlainModelSettings ps;
-      ps.seed = seed;
-      ps.layout.frame = v.frame;
-      learning::PlainModel model(ps);
-      learning::TrainSettings t;
-      t.epochs = o.epochs;
-      t.seed = seed;
-      t.threads = o.threads;
-      t.validation_fraction = 0.0;
-      v.apply(t, o.epochs);
       const auto t0 = std::chrono::steady_clock::now();
-      const learning::TrainResult r = learning::train(model, td, t);
-      Figures f = figures_of(
-          data::evaluate(v.name, data::model_predictor(model, o.threads), ds, none, split.test));
+      std::vector<std::unique_ptr<learning::PlainModel>> members;
+      std::vector<data::StepPredictor> predictors;
+      learning::TrainResult r;
+      for (int m = 0; m < v.members; ++m) {
+        // member 0 is the single model of this seed; the others get their own seeds
+        const std::uint64_t member_seed = seed + 1000 * static_cast<std::uint64_t>(m);
+        learning::PlainModelSettings ps;
+        ps.seed = member_seed;
+        ps.layout.frame = v.frame;
+        members.push_back(std::make_unique<learning::PlainModel>(ps));
+        learning::TrainSettings t;
+        t.epochs = o.epochs;
+        t.seed = member_seed;
+        t.threads = o.threads;
+        t.validation_fraction = 0.0;
+        v.apply(t, o.epochs);
+        r = learning::train(*members.back(), td, t);
+        if (v.members > 1)
+          std::printf(
+              "  member %d (seed %llu): %zu epochs, best %d, last validation %.4f, "
+              "last train %.4f%s\n",
+              m, static_cast<unsigned long long>(member_seed), r.history.size(), r.best_epoch,
+              r.history.back().validation_loss, r.history.back().train_loss,
+              r.diverged ? " (diverged: best epoch kept)" : "");
+        predictors.push_back(data::model_predictor(*members.back(), o.threads));
+      }
+      const data::StepPredictor mean_of = [&predictors](const learning::Matrix& st,
+                                                        const learning::Matrix& a,
+                                                        const learning::Matrix& c) {
+        learning::Matrix sum = predictors[0](st, a, c);
+        for (std::size_t m = 1; m < predictors.size(); ++m)
+          sum += predictors[m](st, a, c);
+        return learning::Matrix(sum / static_cast<float>(predictors.size()));
+      };
+      Figures f = figures_of(data::evaluate(v.name, mean_of, ds, none, split.test));
       f.seconds = since(t0);
       f.epochs_run = static_cast<int>(r.history.size());
       results[v.name].push_back(f);

@@ -189,6 +189,34 @@ TEST(DataDataset, TransitionsFollowConsecutiveSteps) {
   EXPECT_THROW(ds.add_row(0, 1, 0, -2, s, a), std::invalid_argument);
 }
 
+TEST(DataDataset, SelectTerrainAndTerrainLabels) {
+  Dataset ds;
+  const state::State s{};
+  const state::Action a{};
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 3; ++k)
+      ds.add_row(0.1 * k, r, k, r % 2 == 0 ? 0 : 3, s, a);  // carpet, turf, carpet, turf
+  const Dataset turf = data::select_terrain(ds, "turf");
+  EXPECT_EQ(data::rollout_ids(turf), (std::vector<std::int32_t>{1, 3}));
+  EXPECT_EQ(turf.size(), 6u);
+  EXPECT_THROW(data::select_terrain(ds, "gravel"), std::invalid_argument);  // none on it
+  try {
+    data::select_terrain(ds, "lava");
+    ADD_FAILURE() << "lava accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("carpet, styrofoam, gravel, turf"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(data::check_terrain_labels(ds));
+  ds.add_row(0.0, 9, 0, data::kUnknownTerrain, s, a);  // a row recorded without --terrain
+  try {
+    data::check_terrain_labels(ds);
+    ADD_FAILURE() << "an unlabelled row passed";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1 of 13 rows"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DataDataset, WriteRejectsUngroupedRows) {
   TempDir dir;
   Dataset ds = make_dataset(2, 2, 0);

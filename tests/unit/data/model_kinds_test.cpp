@@ -16,31 +16,43 @@ TEST(DataModelKinds, EveryKindBuildsItsModelWithItsConditioning) {
   rd::DatasetInfo info;
   info.feature_dim = 9;
   for (const auto& e : rd::model_kind_table()) {
-    const auto m = e.make(info, 7);
+    const auto m = e.create(info, 7);
     ASSERT_NE(m, nullptr) << e.name;
     EXPECT_EQ(m->kind(), e.kind) << e.name;
     EXPECT_EQ(rd::conditioning_of(*m), e.conditioning) << e.name;
     EXPECT_EQ(&rd::model_kind(e.name), &rd::model_kind(e.kind));
   }
-  EXPECT_EQ(rd::model_kind("image").make(info, 1)->conditioning_dim(), 9);  // the data's features
-  EXPECT_EQ(rd::model_kind("onehot").make(info, 1)->conditioning_dim(),
+  EXPECT_EQ(rd::model_kind("image").create(info, 1)->conditioning_dim(), 9);  // the data's features
+  EXPECT_EQ(rd::model_kind("onehot").create(info, 1)->conditioning_dim(),
             static_cast<int>(info.terrain_names.size()));
-  EXPECT_EQ(rd::model_kind("plain").make(info, 1)->conditioning_dim(), 0);
+  EXPECT_EQ(rd::model_kind("plain").create(info, 1)->conditioning_dim(), 0);
   // The seed is the initialisation's: two seeds, two different first layers.
-  const auto a = rd::model_kind("plain").make(info, 1), b = rd::model_kind("plain").make(info, 2);
+  const auto a = rd::model_kind("plain").create(info, 1), b = rd::model_kind("plain").create(info, 2);
   EXPECT_FALSE(a->layers().front().weight.isApprox(b->layers().front().weight));
+}
+
+TEST(DataModelKinds, EveryKindIsMadeInTheAskedFrame) {
+  rd::DatasetInfo info;
+  info.feature_dim = 6;
+  for (const auto& e : rd::model_kind_table()) {
+    EXPECT_EQ(e.create(info, 1)->layout().frame, roachlab::learning::Frame::kWorld) << e.name;
+    EXPECT_EQ(e.create(info, 1, rd::frame_from_name("heading"))->layout().frame,
+              roachlab::learning::Frame::kHeading)
+        << e.name;
+  }
+  EXPECT_THROW(rd::frame_from_name("body"), std::invalid_argument);
 }
 
 TEST(DataModelKinds, DataThatCannotFeedAKindIsAClearError) {
   rd::DatasetInfo info;  // no features
   try {
-    rd::model_kind("image").make(info, 1);
+    rd::model_kind("image").create(info, 1);
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("features"), std::string::npos);
   }
   info.terrain_names.clear();
-  EXPECT_THROW(rd::model_kind("onehot").make(info, 1), std::invalid_argument);
+  EXPECT_THROW(rd::model_kind("onehot").create(info, 1), std::invalid_argument);
   try {
     rd::model_kind("gru");
     FAIL() << "no exception";

@@ -226,8 +226,9 @@ double reference_multistep_loss(const DynamicsModel& model, const std::vector<La
       VecD raw(l.input_dim());
       raw.head(l.network_state_dim()) = s.segment(l.skipped_leading, l.network_state_dim());
       raw.tail(l.action_dim) = d.actions.col(i + j).cast<double>();
-      const double cy = s(10), sy = s(11);  // the heading frame of s^(j)
-      if (heading) {                        // velocity into the heading frame, no heading input
+      const double r = std::hypot(s(10), s(11));  // the heading frame of s^(j), unit length
+      const double cy = s(10) / r, sy = s(11) / r;
+      if (heading) {  // velocity into the heading frame, no heading input
         raw(3 - l.skipped_leading) = cy * s(3) + sy * s(4);
         raw(4 - l.skipped_leading) = -sy * s(3) + cy * s(4);
         raw(10 - l.skipped_leading) = 1.0;

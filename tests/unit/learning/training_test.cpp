@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <set>
 
 #include "synthetic_dynamics.hpp"
@@ -363,6 +364,36 @@ TEST(LearningTraining, EarlyStoppingStopsAndKeepsTheBestEpoch) {
   const double now = normalized_mse(m, rollouts_of(data, r.validation_rollouts), 1);
   EXPECT_NEAR(now, best, 1e-5 * best);
   EXPECT_GT(r.history.back().validation_loss, best);
+}
+
+TEST(LearningTraining, DivergedTrainingNeverReturnsNonFiniteLayers) {
+  // A run that goes non-finite (here forced: a NaN written into a weight after epoch 3, as a
+  // runaway multi-step rollout leaves them) is never returned as it is.
+  const TrainingData data = small_data(20);
+  TrainSettings t = quick(10);
+  t.rollout_steps = 5;
+  auto poison_after_epoch_3 = [](PlainModel& m) {
+    return [&m](const EpochReport& e) {
+      if (e.epoch == 3)
+        m.layers()[0].weight(0, 0) = std::numeric_limits<float>::quiet_NaN();
+    };
+  };
+  PlainModel a(small_plain());
+  t.on_epoch = poison_after_epoch_3(a);
+  EXPECT_THROW(train(a, data, t), std::runtime_error);  // no best epoch to fall back on
+  // with a validation split and keep_best_epoch: the best finite epoch comes back
+  t.validation_fraction = 0.2;
+  t.keep_best_epoch = true;
+  PlainModel b(small_plain());
+  t.on_epoch = poison_after_epoch_3(b);
+  const TrainResult r = train(b, data, t);
+  EXPECT_TRUE(r.diverged);
+  EXPECT_TRUE(r.restored_best);
+  EXPECT_EQ(r.history.size(), 4u);
+  EXPECT_LE(r.best_epoch, 3);
+  for (const DenseLayer& l : b.layers())
+    EXPECT_TRUE(l.weight.allFinite() && l.bias.allFinite());
+  EXPECT_TRUE(std::isfinite(r.final_validation_loss()));
 }
 
 TEST(LearningTraining, RejectsBadMultiStepAndEarlyStoppingSettings) {

@@ -128,6 +128,13 @@ std::vector<std::size_t> transition_rows(const Dataset& ds);
 std::vector<std::int32_t> rollout_ids(const Dataset& ds);
 // Rows of the given rollouts (a copy; same info, rollout_names restricted to them).
 Dataset select_rollouts(const Dataset& ds, const std::vector<std::int32_t>& ids);
+// The rollouts recorded on terrain `name` (one of info.terrain_names; a rollout's terrain is its
+// first row's). Throws std::invalid_argument for a name the data set does not know (naming the
+// ones it does) or when no rollout is on it.
+Dataset select_terrain(const Dataset& ds, const std::string& name);
+// Throws std::invalid_argument unless every row carries a terrain label in [0, terrain_names):
+// what a one-hot model needs (an unlabelled row would train on an all-zero label).
+void check_terrain_labels(const Dataset& ds);
 
 // The rows of several data sets, in order. They must agree on feature_dim, feature_extractor,
 // terrain_names and control_period, and no rollout id may appear in two of them

@@ -96,6 +96,16 @@ Evaluation evaluate(const std::string& name, const StepPredictor& predictor, con
                     const std::vector<std::int32_t>& rollouts = {},
                     const EvaluationSettings& settings = {});
 
+// Evaluations of one subset of a data set (e.g. "all", or one terrain's rollouts).
+struct EvaluationGroup {
+  std::string name;
+  std::vector<Evaluation> evaluations;
+};
+// Machine-readable figures: {"groups": [{"group": NAME, "evaluations": [{"name": NAME,
+// "horizons": [{"k": K, "starts": N, "<metric>": RMSE, ..., "change_nmse": X}]}]}]}, one key per
+// metric_name(); values that are not finite are null.
+std::string evaluation_json(const std::vector<EvaluationGroup>& groups);
+
 // A Markdown table: one row per evaluation, one column per metric (and change_nmse), at horizon k.
 std::string evaluation_table(const std::vector<Evaluation>& evaluations, int k);
 

@@ -24,10 +24,19 @@ struct ModelKindEntry {
   Conditioning conditioning;
   const char* description;
   // A new, untrained model for data set `ds` (the image model takes its feature size from it)
-  // seeded with `seed`. Throws std::invalid_argument when `ds` cannot feed this kind (no
-  // features for image, no terrain labels for onehot).
-  std::unique_ptr<learning::DynamicsModel> (*make)(const DatasetInfo& ds, std::uint64_t seed);
+  // seeded with `seed`, in `frame` (learning::Frame). Throws std::invalid_argument when `ds`
+  // cannot feed this kind (no features for image, no terrain labels for onehot).
+  std::unique_ptr<learning::DynamicsModel> (*make)(const DatasetInfo& ds, std::uint64_t seed,
+                                                   learning::Frame frame);
+  std::unique_ptr<learning::DynamicsModel> create(
+      const DatasetInfo& ds, std::uint64_t seed,
+      learning::Frame frame = learning::Frame::kWorld) const {
+    return make(ds, seed, frame);
+  }
 };
+
+// "world" or "heading" -> the frame; throws std::invalid_argument naming both.
+learning::Frame frame_from_name(const std::string& name);
 
 const std::vector<ModelKindEntry>& model_kind_table();
 std::vector<std::string> model_kind_names();

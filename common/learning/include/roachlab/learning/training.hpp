@@ -82,6 +82,9 @@ struct TrainResult {
   int best_epoch = 0;          // epoch with the lowest validation loss (0: no validation)
   bool stopped_early = false;  // patience ran out before settings.epochs
   bool restored_best = false;  // the model holds best_epoch's layers (keep_best_epoch)
+  // The training loss stopped being finite; train() then restored the best epoch
+  // (keep_best_epoch) or threw std::runtime_error.
+  bool diverged = false;
   // The validation loss of the layers the model holds: the last epoch's, or best_epoch's when
   // they were restored.
   double final_validation_loss() const {
@@ -141,7 +144,8 @@ double multistep_loss(const DynamicsModel& model, const TrainingData& data, int 
 double multistep_loss_and_gradient(const DynamicsModel& model, const TrainingData& data, int k,
                                    LayerList& grads, int threads = 1);
 
-// Trains `model` in place. Throws std::invalid_argument for inconsistent data or settings.
+// Trains `model` in place. Throws std::invalid_argument for inconsistent data or settings and
+// std::runtime_error when the loss stops being finite with no best epoch to fall back on.
 TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSettings& settings);
 
 }  // namespace roachlab::learning
