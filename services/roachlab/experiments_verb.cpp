@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "learning_verbs.hpp"
+#include "roachlab/data/model_kinds.hpp"
 #include "roachlab/experiments/suite.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
 
@@ -34,6 +35,8 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
     std::string out = "docs/results";
     std::vector<std::string> only;
     int runs = 0, threads = 2, rollouts = 0, epochs = 0, samples = 0;
+    std::string model_frame = "world";
+    int model_rollout_steps = 1, patience = 0;
     std::uint64_t seed = 1;
     bool list = false;
   };
@@ -70,6 +73,19 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
                   "MPC candidates N per iteration" + dflt(full.mpc.samples, smoke.mpc.samples))
       ->check(roachlab::cli_checks::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "Suite seed")->capture_default_str();
+  cmd->add_option("--model-frame", o->model_frame,
+                  "Frame of every model: world (the paper's) or heading (docs/learning.md)")
+      ->check(CLI::IsMember({"world", "heading"}))
+      ->capture_default_str();
+  cmd->add_option("--model-rollout-steps", o->model_rollout_steps,
+                  "Multi-step training loss over K transitions (1: the paper's one-step loss)")
+      ->check(roachlab::cli_checks::Range(1, 50))
+      ->capture_default_str();
+  cmd->add_option("--patience", o->patience,
+                  "Early stopping of every training after N epochs without a lower validation "
+                  "loss, keeping the best epoch (0: off, the paper's fixed epochs)")
+      ->check(roachlab::cli_checks::Range(0, 10000))
+      ->capture_default_str();
   cmd->add_flag("--list", o->list, "Print the cells and exit");
   verbs.push_back(
       {cmd, [o] {
@@ -85,6 +101,10 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
            s.epochs = o->epochs;
          if (o->samples > 0)
            s.mpc.samples = o->samples;
+         s.model_frame = data::frame_from_name(o->model_frame);
+         s.model_rollout_steps = o->model_rollout_steps;
+         s.patience = o->patience;
+         s.keep_best_epoch = o->patience > 0;
          s.threads = o->threads;
          s.seed = o->seed;
          const auto cells = experiments::suite_cells(s);

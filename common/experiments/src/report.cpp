@@ -170,8 +170,12 @@ std::vector<std::string> write_report(const SuiteResults& r, const std::string& 
         "mean [95% percentile-bootstrap interval, 2000 resamples] (relative to the differential "
         "drive's mean).\n\n"
      << "Settings: " << s.rollouts_per_terrain << " rollouts x " << s.rollout_steps
-     << " steps per terrain, " << s.epochs << " epochs; MPC " << s.planner
-     << ", N = " << s.mpc.samples << ", H = " << s.mpc.free_actions()
+     << " steps per terrain, " << s.epochs << " epochs"
+     << (s.patience > 0 ? " at most (early stopping, patience " + std::to_string(s.patience) + ")"
+                        : std::string())
+     << ", " << learning::to_string(s.model_frame) << "-frame models, " << s.model_rollout_steps
+     << "-step loss; MPC " << s.planner << ", N = " << s.mpc.samples
+     << ", H = " << s.mpc.free_actions()
      << (s.mpc.fix_first_action ? " after the action in flight" : "")
      << (s.planner == "cem" ? ", " + std::to_string(s.mpc.cem.iterations) + " iterations" : "")
      << (s.planner == "mppi" ? ", " + std::to_string(s.mpc.mppi.iterations) + " iterations" : "")

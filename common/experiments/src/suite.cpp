@@ -84,6 +84,10 @@ void validate(const SuiteSettings& s) {
     throw std::invalid_argument("rollout_steps must be at least 2");
   if (s.epochs < 1)
     throw std::invalid_argument("epochs must be at least 1");
+  if (s.model_rollout_steps < 1 || s.model_rollout_steps > s.rollout_steps - 1)
+    throw std::invalid_argument("model_rollout_steps must be in [1, rollout_steps - 1]");
+  if (s.patience < 0)
+    throw std::invalid_argument("patience must be >= 0");
   if (s.threads < 1 || s.train_threads < 1)
     throw std::invalid_argument("threads and train_threads must be at least 1");
   if (!planning::is_sampling_planner(s.planner))
@@ -304,10 +308,13 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
     SuiteModel m;
     const data::ModelKindEntry& kind = data::model_kind(r.kind);
     m.conditioning = kind.conditioning;
-    m.model = kind.create(joined.info, mix(s.seed ^ hash_string(id)));
+    m.model = kind.create(joined.info, mix(s.seed ^ hash_string(id)), s.model_frame);
     const learning::TrainingData td = data::to_training_data(joined, m.conditioning);
     learning::TrainSettings ts;
     ts.epochs = s.epochs;
+    ts.rollout_steps = s.model_rollout_steps;
+    ts.patience = s.patience;
+    ts.keep_best_epoch = s.keep_best_epoch;
     ts.seed = mix(s.seed + hash_string(id));
     ts.threads = s.train_threads;
     const learning::TrainResult tr = learning::train(*m.model, td, ts);

@@ -47,6 +47,7 @@ struct Variant {
   std::function<void(learning::TrainSettings&, int epochs)> apply;
   learning::Frame frame = learning::Frame::kWorld;
   int members = 1;  // > 1: an ensemble of this many, each with its own seed, predicting the mean
+  std::vector<int> hidden{500, 500};
 };
 
 std::vector<Variant> all_variants() {
@@ -90,6 +91,41 @@ std::vector<Variant> all_variants() {
          t.rollout_steps = 5;
        },
        learning::Frame::kHeading, 5},
+      {"hfms5es_n05", "hfms5es with input noise 0.05 (noise-to-signal)",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+         t.input_noise = true;
+         t.noise_to_signal = 0.05f;
+       },
+       learning::Frame::kHeading},
+      {"hfms5es_n20", "hfms5es with input noise 0.2",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+         t.input_noise = true;
+         t.noise_to_signal = 0.2f;
+       },
+       learning::Frame::kHeading},
+      {"hfms5es_b250", "hfms5es with batches of 250",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+         t.batch_size = 250;
+       },
+       learning::Frame::kHeading},
+      {"hfms5es_h250", "hfms5es with 2 x 250 hidden units",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+       },
+       learning::Frame::kHeading, 1, {250, 250}},
+      {"hfms5es_h3", "hfms5es with 3 x 500 hidden units",
+       [es](learning::TrainSettings& t, int epochs) {
+         es(t, epochs);
+         t.rollout_steps = 5;
+       },
+       learning::Frame::kHeading, 1, {500, 500, 500}},
       {"ens5", "5-member ensemble (mean) of the paper's model",
        [](learning::TrainSettings&, int) {}, learning::Frame::kWorld, 5},
       {"hfms10es", "heading frame, multi-step loss k = 10, early stopping",
@@ -241,6 +277,7 @@ int main(int argc, char** argv) {
         learning::PlainModelSettings ps;
         ps.seed = member_seed;
         ps.layout.frame = v.frame;
+        ps.hidden = v.hidden;
         members.push_back(std::make_unique<learning::PlainModel>(ps));
         learning::TrainSettings t;
         t.epochs = o.epochs;

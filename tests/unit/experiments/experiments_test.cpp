@@ -106,6 +106,14 @@ TEST(ExperimentsCells, BadSettingsAreRejectedWithTheReason) {
   s.mpc.cem.elites = s.mpc.samples + 1;
   s.planner = "cem";
   EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s = {};
+  s.model_rollout_steps = 0;
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s.model_rollout_steps = s.rollout_steps;  // no chain that long in a rollout
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s = {};
+  s.patience = -1;
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
 }
 
 TEST(ExperimentsPaper, RealRobotNumbersFromMethodMd) {

@@ -48,6 +48,12 @@ struct SuiteSettings {
   std::vector<int> data_sizes{50, 200, 400};  // table1 (carpet); the largest is collected
   int rollout_steps = 50;
   int epochs = 50;  // Adam, lr 1e-3, batch 1000 (the paper)
+  // Model options of issue 17 (docs/learning.md), for every model of the suite; the defaults are
+  // the paper's (world frame, one-step loss, a fixed number of epochs).
+  learning::Frame model_frame = learning::Frame::kWorld;
+  int model_rollout_steps = 1;  // multi-step loss over this many transitions
+  int patience = 0;             // early stopping on the 10% validation split (0: off)
+  bool keep_best_epoch = false;
   // The learned-model controller: a sampling planner of the registry and its settings (bounds and
   // seed are set per run).
   std::string planner = planning::kDefaultPlanner;
