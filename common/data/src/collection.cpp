@@ -217,4 +217,23 @@ Dataset collect(const CollectionSettings& cs, CollectionReport* report) {
   return ds;
 }
 
+void append_run(Dataset& ds, const planning::RunResult& run, std::int32_t rollout,
+                std::int32_t terrain_label, double control_period) {
+  if (run.states.empty())
+    throw std::invalid_argument("append_run: the run has no states");
+  if (run.actions.size() + 1 != run.states.size())
+    throw std::invalid_argument("append_run: a run of " + std::to_string(run.states.size()) +
+                                " states needs " + std::to_string(run.states.size() - 1) +
+                                " actions, it has " + std::to_string(run.actions.size()));
+  for (const std::int32_t id : ds.rollout)
+    if (id == rollout)
+      throw std::invalid_argument("append_run: rollout " + std::to_string(rollout) +
+                                  " is already in the data set");
+  for (std::size_t t = 0; t < run.states.size(); ++t) {
+    const state::Action a = t < run.actions.size() ? run.actions[t] : state::Action{0.0, 0.0};
+    ds.add_row(static_cast<double>(t) * control_period, rollout, static_cast<std::int32_t>(t),
+               terrain_label, run.states[t], a);
+  }
+}
+
 }  // namespace roachlab::data

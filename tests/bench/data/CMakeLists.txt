@@ -18,3 +18,9 @@ target_link_libraries(session_split_eval PRIVATE roachlab_data roachlab_core roa
                                                  roachlab_learning_avx512_gcc12_workaround)
 target_compile_definitions(session_split_eval PRIVATE
                            ROACHLAB_SHARED_DIR_DEFAULT="${ROACHLAB_SHARED_DIR}")
+
+# onpolicy_rounds      on-policy aggregation in the simulator: R rounds of MPC runs added to the
+#                      data and the model retrained, closed-loop cost per round (paired)
+add_executable(onpolicy_rounds onpolicy_rounds.cpp)
+target_link_libraries(onpolicy_rounds PRIVATE roachlab_data roachlab_experiments roachlab_warnings
+                                              roachlab_learning_avx512_gcc12_workaround)

@@ -3,6 +3,11 @@
 // batch 1000, Adam 1e-3, validation = 10% of the rollouts. Prints wall time and losses.
 //
 //   learning_train_bench [--threads N] [--epochs E] [--rollouts R] [--export DIR]
+//                        [--rollout-steps K] [--members M]
+//
+// --rollout-steps K trains with the multi-step loss over K transitions; --members M trains M
+// models one after the other (own initialisation and data order: the cost of an M-member
+// ensemble) and prints the total.
 //
 // --export DIR writes what torch_reference.py needs to train the IDENTICAL network on the
 // IDENTICAL data from the IDENTICAL initial weights in the IDENTICAL batch order (.npy files):
@@ -68,7 +73,7 @@ Matrix gather_cols(const Matrix& m, const std::vector<Eigen::Index>& idx) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int threads = 2, epochs = 50, rollouts = 200;
+  int threads = 2, epochs = 50, rollouts = 200, rollout_steps = 1, members = 1;
   std::string export_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -87,9 +92,13 @@ int main(int argc, char** argv) {
       rollouts = std::stoi(value());
     } else if (a == "--export") {
       export_dir = value();
+    } else if (a == "--rollout-steps") {
+      rollout_steps = std::stoi(value());
+    } else if (a == "--members") {
+      members = std::stoi(value());
     } else {
       std::cerr << "usage: learning_train_bench [--threads N] [--epochs E] [--rollouts R] "
-                   "[--export DIR]\n";
+                   "[--export DIR] [--rollout-steps K] [--members M]\n";
       return 2;
     }
   }
@@ -152,12 +161,29 @@ int main(int argc, char** argv) {
                   r.validation_loss, r.elapsed_seconds);
     }
   };
+  ts.rollout_steps = rollout_steps;
   const TrainResult r = train(model, data, ts);
   std::printf(
       "RESULT ours: plain 23-500-500-24, %lld train / %lld val samples, %d epochs, batch %d, "
-      "%d thread(s): %.3f s, final train loss %.6f, final validation loss %.6f\n",
+      "%d-step loss, %d thread(s): %.3f s, final train loss %.6f, final validation loss %.6f\n",
       static_cast<long long>(r.train_samples), static_cast<long long>(r.validation_samples), epochs,
-      ts.batch_size, threads, r.seconds, r.history.back().train_loss, r.final_validation_loss());
+      ts.batch_size, rollout_steps, threads, r.seconds, r.history.back().train_loss,
+      r.final_validation_loss());
+  if (members > 1) {
+    double total = r.seconds;
+    for (int m = 1; m < members; ++m) {
+      PlainModelSettings ps;
+      ps.seed = 1 + 1000 * static_cast<std::uint64_t>(m);
+      PlainModel member(ps);
+      member.set_normalizers(model.input_normalizer(), model.output_normalizer());
+      TrainSettings ms = ts;
+      ms.seed = ps.seed;
+      ms.on_epoch = nullptr;
+      total += train(member, data, ms).seconds;
+    }
+    std::printf("RESULT ensemble: %d members, %d-step loss, %d epochs, %d thread(s): %.3f s\n",
+                members, rollout_steps, epochs, threads, total);
+  }
   std::cout << "load average after: " << load_average() << "\n";
   return 0;
 }

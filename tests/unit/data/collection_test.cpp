@@ -8,6 +8,8 @@
 #include <set>
 
 #include "roachlab/core/robot_constants.hpp"
+#include "roachlab/planning/controller.hpp"
+#include "roachlab/planning/registry.hpp"
 
 using namespace roachlab;
 
@@ -272,4 +274,37 @@ TEST(DataCollection, BadSettingsThrow) {
   cs.feature_dim = 0;
   cs.steps = 0;
   EXPECT_THROW(data::collect(cs), std::invalid_argument);
+}
+
+TEST(DataCollection, AppendRunAddsAClosedLoopRunAsOneRollout) {
+  // The differential drive along the straight path for 12 steps in the lockstep simulator: the
+  // run becomes rollout 7 with one row per state, the decided action on each row, every pair of
+  // rows a transition.
+  sim::SimConfig sc;
+  sim::Simulator simulator(sc);
+  planning::RunSettings rs;
+  rs.max_steps = 12;
+  rs.sim_seed = 3;
+  const planning::Task task = planning::make_task(planning::PathKind::kStraight);
+  const auto controller = planning::make_controller("diff", planning::ControllerConfig{});
+  const planning::RunResult run = planning::run_closed_loop(simulator, *controller, task, rs);
+  ASSERT_EQ(run.steps, 12);
+  data::Dataset ds;
+  data::append_run(ds, run, 7, 0);
+  ASSERT_EQ(ds.size(), 13u);
+  EXPECT_EQ(data::transition_rows(ds).size(), 12u);
+  for (std::size_t t = 0; t < ds.size(); ++t) {
+    EXPECT_EQ(ds.rollout[t], 7);
+    EXPECT_EQ(ds.step[t], static_cast<std::int32_t>(t));
+    EXPECT_NEAR(ds.t[t], 0.1 * static_cast<double>(t), 1e-12);
+    EXPECT_EQ(ds.states[t], run.states[t]);
+    if (t < 12)
+      EXPECT_EQ(ds.actions[t], run.actions[t]);
+  }
+  EXPECT_EQ(ds.actions[12], (state::Action{0.0, 0.0}));
+  EXPECT_THROW(data::append_run(ds, run, 7, 0), std::invalid_argument);  // id taken
+  planning::RunResult bad = run;
+  bad.actions.pop_back();
+  EXPECT_THROW(data::append_run(ds, bad, 8, 0), std::invalid_argument);
+  EXPECT_THROW(data::append_run(ds, planning::RunResult{}, 9, 0), std::invalid_argument);
 }

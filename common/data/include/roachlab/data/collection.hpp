@@ -114,6 +114,15 @@ struct CollectionReport {
 // settings (and rethrows the first exception of a worker).
 Dataset collect(const CollectionSettings& settings, CollectionReport* report = nullptr);
 
+// On-policy data (issue 17): appends one closed-loop run (planning::run_closed_loop, e.g. the MPC
+// following a path) to `ds` as rollout `rollout`: row t holds the state at step t and the action
+// decided there (the one that acts during (t, t+1], as in collected and recorded data), at time t
+// x control_period, on terrain `terrain_label`; the final state's row gets the action {0, 0} (the
+// motors are stopped after a run). Throws std::invalid_argument when the run has no states or
+// its actions do not match its states, or the rollout id is already in ds.
+void append_run(Dataset& ds, const planning::RunResult& run, std::int32_t rollout,
+                std::int32_t terrain_label, double control_period = 0.1);
+
 // The telemetry -> TelemetrySample conversion used above: the planner's, so that collected
 // states and planned-on states are built the same way (unwraps the 32-bit crank counters).
 using TelemetryToSample = planning::SimTelemetryConverter;
