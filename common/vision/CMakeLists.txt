@@ -8,6 +8,7 @@ add_library(roachlab_vision STATIC
   src/config.cpp
   src/evaluation.cpp
   src/feature_extractor.cpp
+  src/image_sequence.cpp
   src/onnx_tensor.cpp
   src/pipeline.cpp
   src/projection.cpp

@@ -6,9 +6,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
+#include "roachlab/vision/image_sequence.hpp"
 
 namespace roachlab::vision_features_service {
 
@@ -157,12 +159,22 @@ void FeaturesNode::run() {
     const std::string kind = config_.source.substr(0, colon);
     const std::string where = colon == std::string::npos ? "" : config_.source.substr(colon + 1);
     const bool index = !where.empty() && std::all_of(where.begin(), where.end(), ::isdigit);
+    // images:<printf pattern> is read with cv::imread (vision::ImageSequence), the decoder the
+    // normalisation was fitted with; VideoCapture would decode the JPEGs through FFmpeg.
+    std::optional<vision::ImageSequence> sequence;
     if (kind == "v4l2") {
       index ? capture.open(std::stoi(where), cv::CAP_V4L2) : capture.open(where, cv::CAP_V4L2);
+    } else if (kind == "images") {
+      try {
+        sequence.emplace(where);
+      } catch (const std::exception& e) {
+        status_.set_state(roach::SERVICE_ERROR, e.what());
+        throw std::runtime_error("cannot open camera source '" + config_.source + "': " + e.what());
+      }
     } else {
-      capture.open(where, cv::CAP_ANY);  // file:<video> or images:<printf pattern>
+      capture.open(where, cv::CAP_ANY);  // file:<video>
     }
-    if (!capture.isOpened()) {
+    if (!sequence && !capture.isOpened()) {
       status_.set_state(roach::SERVICE_ERROR, "cannot open camera source " + config_.source);
       throw std::runtime_error("cannot open camera source '" + config_.source + "'");
     }
@@ -172,7 +184,26 @@ void FeaturesNode::run() {
     auto next = Clock::now();
     while (!app_.stop_requested()) {
       cv::Mat bgr;
-      if (!capture.read(bgr) || bgr.empty()) {
+      bool got = false;
+      if (sequence) {
+        try {
+          got = sequence->next(bgr);
+          if (!got) {
+            log::info("end of ", config_.source);
+            break;
+          }
+        } catch (const std::exception& e) {  // a corrupt file: counted, skipped
+          ++bad_frames_;
+          status_.set_error(e.what());
+          got = false;
+          bgr.release();
+        }
+      } else {
+        got = capture.read(bgr) && !bgr.empty();
+      }
+      if (sequence && !got) {
+        // counted above; the next file follows
+      } else if (!got) {
         if (kind == "v4l2") {
           ++bad_frames_;
           status_.set_state(roach::SERVICE_DEGRADED, "camera read failed");

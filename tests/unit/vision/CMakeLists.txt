@@ -10,3 +10,5 @@ roachlab_add_gtest(vision_pipeline_test SOURCES pipeline_test.cpp LIBS roachlab_
 roachlab_add_gtest(vision_onnx_test SOURCES onnx_test.cpp LIBS roachlab_vision LABELS unit)
 roachlab_add_gtest(vision_real_images_test SOURCES real_images_test.cpp LIBS roachlab_vision
                    LABELS unit)
+roachlab_add_gtest(vision_image_sequence_test SOURCES image_sequence_test.cpp LIBS roachlab_vision
+                   LABELS unit)
