@@ -15,6 +15,7 @@ add_library(roachlab_data STATIC
   src/evaluation.cpp
   src/json.cpp
   src/lab_import.cpp
+  src/lab_photos.cpp
   src/model_kinds.cpp
   src/npy_format.cpp
   src/session_split.cpp

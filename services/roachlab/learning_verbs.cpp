@@ -19,6 +19,7 @@
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/evaluation.hpp"
 #include "roachlab/data/lab_import.hpp"
+#include "roachlab/data/lab_photos.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
 #include "roachlab/learning/frame.hpp"
@@ -33,6 +34,8 @@
 #include "roachlab/plot/plot.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/sim/terrain.hpp"
+#include "roachlab/vision/config.hpp"
+#include "roachlab/vision/pipeline.hpp"
 
 namespace roachlab::cli {
 
@@ -195,8 +198,27 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->check(CLI::IsMember(data::LabImportOptions{}.terrains));
     auto force = std::make_shared<bool>(false);
     cmd->add_flag("--force", *force, "Overwrite a data set already in --out");
+    auto images = std::make_shared<std::string>();
+    cmd->add_option("--images", *images,
+                    "Attach terrain features from the lab photos in this folder "
+                    "(<terrain>_images_<k>.jpg): each rollout gets one photo of its terrain, so "
+                    "the image model trains from the logs");
+    auto extractor = std::make_shared<std::string>("texture");
+    cmd->add_option("--extractor", *extractor, "Feature extractor for --images (texture, cnn)")
+        ->capture_default_str();
+    auto pipeline_out = std::make_shared<std::string>();
+    cmd->add_option("--pipeline-out", *pipeline_out,
+                    "Save the feature pipeline fitted on the photos (for vision_features "
+                    "--config)");
+    auto photo_seed = std::make_shared<std::uint64_t>(1);
+    cmd->add_option("--photo-seed", *photo_seed, "Seed of the photo chosen for each rollout")
+        ->capture_default_str();
     verbs.push_back(
-        {cmd, [folder, out, terrains, force] {
+        {cmd, [folder, out, terrains, force, images, extractor, pipeline_out, photo_seed] {
+           if (images->empty() && !pipeline_out->empty())
+             throw std::invalid_argument("--pipeline-out needs --images");
+           if (!pipeline_out->empty())
+             check_writable(*pipeline_out);
            if (!*force && std::filesystem::exists(std::filesystem::path(*out) / "meta.json"))
              throw std::invalid_argument("--out " + *out +
                                          " already holds a data set: --force to "
@@ -205,7 +227,18 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            if (!terrains->empty())
              options.terrains = *terrains;
            data::LabImportReport report;
-           const auto ds = data::import_lab_logs(*folder, options, &report);
+           auto ds = data::import_lab_logs(*folder, options, &report);
+           if (!images->empty()) {
+             vision::FeaturePipeline pipeline(vision::default_config(*extractor));
+             data::attach_photo_features(ds, data::read_lab_photos(*images, ds.info.terrain_names),
+                                         pipeline, *photo_seed);
+             std::printf("features: %s, %d values per rollout\n", pipeline.label().c_str(),
+                         pipeline.output_dim());
+             if (!pipeline_out->empty()) {
+               pipeline.save(*pipeline_out);
+               std::printf("pipeline -> %s\n", pipeline_out->c_str());
+             }
+           }
            data::write_dataset(*out, ds);
            std::printf("%zu rows from %s -> %s\n", ds.size(), folder->c_str(), out->c_str());
            return 0;

@@ -13,7 +13,8 @@
 #                   figures at the asked horizons, xy and 3-D position both named
 #   model options   train --frame heading --rollout-steps --patience --keep-best, --terrain
 #                   (and an unknown one), an unwritable --out refused before training, no "nan"
-#                   without validation; import-lab --terrain, and --force to overwrite
+#                   without validation; import-lab --terrain, --force to overwrite, --images
+#                   (photo features; the image model then trains on the real logs)
 #   follow          the MPC with a model trained on collected data and the differential drive
 #                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
 #   record          refuses a folder that already holds a data set unless --append (exit 2),
@@ -148,6 +149,16 @@ else
 fi
 "$roachlab" import-lab --logs "$logs" --out turf_only --terrain turf --force >/dev/null &&
   pass "import-lab --force overwrites" || fail "import-lab --force failed"
+# --images: the lab photos give every rollout terrain features; the image model trains on them
+"$roachlab" import-lab --logs "$logs" --out real_img --terrain turf --terrain carpet \
+  --images "$logs/images" --pipeline-out pipe.cfg >import_img.txt
+if grep -q "features: texture/1+proj5, 6 values" import_img.txt && [ -s pipe.cfg ] &&
+  "$roachlab" train --data real_img --model image --out img_real.model --epochs 1 >train_img.txt; then
+  pass "import-lab --images: features attached, pipeline saved, train --model image runs"
+else
+  fail "import-lab --images / train --model image: $(tail -n 2 import_img.txt train_img.txt 2>/dev/null)"
+fi
+expect_error 1 "photo folder nowhere does not exist" import-lab --logs "$logs" --out x_img --images nowhere
 head -c 5000 real.model >trunc.model
 expect_error 1 "truncated" evaluate-model --data real --model trunc.model
 

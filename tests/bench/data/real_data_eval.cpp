@@ -17,6 +17,7 @@
 
 #include "roachlab/core/splitmix64.hpp"
 #include "roachlab/data/data.hpp"
+#include "roachlab/data/lab_photos.hpp"
 #include "roachlab/learning/learning.hpp"
 #include "roachlab/vision/pipeline.hpp"
 
@@ -103,35 +104,14 @@ int main(int argc, char** argv) {
   // ---- image features: texture extractor + projection, normalisation fitted on the photos ----
   t0 = std::chrono::steady_clock::now();
   vision::FeaturePipeline pipeline(vision::default_config("texture"));
-  std::vector<cv::Mat> images;
-  std::map<int, std::vector<std::size_t>> images_of_terrain;
-  for (std::size_t label = 0; label < terrains.size(); ++label) {
-    for (int k = 0; k < 10; ++k) {
-      const fs::path p =
-          o.lab / "images" / (terrains[label] + "_images_" + std::to_string(k) + ".jpg");
-      cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
-      if (img.empty()) {
-        std::fprintf(stderr, "cannot read %s\n", p.c_str());
-        return 1;
-      }
-      images_of_terrain[static_cast<int>(label)].push_back(images.size());
-      images.push_back(img);
-    }
-  }
-  pipeline.fit_normalisation(images);
-  std::vector<std::vector<float>> image_features;
-  for (const cv::Mat& img : images)
-    image_features.push_back(pipeline.features(img));
+  const auto photos = data::read_lab_photos(o.lab / "images", terrains);
+  std::size_t photo_count = 0;
+  for (const auto& [label, list] : photos)
+    photo_count += list.size();
+  data::attach_photo_features(ds, photos, pipeline, o.seed);
   const int feature_dim = pipeline.output_dim();
-  data::set_rollout_features(
-      ds, feature_dim, pipeline.label(), [&](std::int32_t rollout, std::int32_t terrain) {
-        const auto& list = images_of_terrain.at(terrain);
-        const std::size_t pick =
-            splitmix64(static_cast<std::uint64_t>(rollout) ^ (o.seed << 32)) % list.size();
-        return image_features[list[pick]];
-      });
   std::printf("features: %s, %d values per rollout (%zu photos), %.2f s\n",
-              pipeline.label().c_str(), feature_dim, images.size(), since(t0));
+              pipeline.label().c_str(), feature_dim, photo_count, since(t0));
 
   // ---- split: 20% of each terrain's rollouts held out ----
   std::vector<std::int32_t> train_ids, test_ids;

@@ -20,3 +20,5 @@ roachlab_add_gtest(data_calibration_test SOURCES calibration_test.cpp LIBS roach
 roachlab_add_gtest(data_transfer_test SOURCES transfer_test.cpp LIBS roachlab_data LABELS unit)
 roachlab_add_gtest(data_session_split_test SOURCES session_split_test.cpp LIBS roachlab_data
                    LABELS unit)
+roachlab_add_gtest(data_lab_photos_test SOURCES lab_photos_test.cpp LIBS roachlab_data
+                   LABELS unit)
