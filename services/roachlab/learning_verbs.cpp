@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <thread>
 #include <utility>
@@ -35,6 +36,7 @@
 #include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/sim/terrain.hpp"
 #include "roachlab/vision/config.hpp"
+#include "roachlab/vision/evaluation.hpp"
 #include "roachlab/vision/pipeline.hpp"
 
 namespace roachlab::cli {
@@ -241,6 +243,112 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            }
            data::write_dataset(*out, ds);
            std::printf("%zu rows from %s -> %s\n", ds.size(), folder->c_str(), out->c_str());
+           return 0;
+         }});
+  }
+  // ---------------------------------------------------------------------------- terrain
+  {
+    auto* group = app.add_subcommand(
+        "terrain", "Terrain features from photos: fit and save a vision pipeline, classify photos");
+    group->require_subcommand(1);
+    auto photos = std::make_shared<std::string>("../shared/data/velociroach-lab/images");
+    auto extractor = std::make_shared<std::string>("texture");
+    auto out = std::make_shared<std::string>();
+    auto* fit = group->add_subcommand(
+        "fit",
+        "Fit a feature pipeline's normalisation on a folder of terrain photos "
+        "(<terrain>_images_<k>.jpg), save it, and print how well its features tell the terrains "
+        "apart (leave-one-out nearest centroid and 1-NN)");
+    fit->add_option("--photos", *photos, "Photo folder")->capture_default_str();
+    fit->add_option("--extractor", *extractor, "texture or cnn")->capture_default_str();
+    fit->add_option("--out", *out, "Pipeline file to write (vision_features --config)");
+    verbs.push_back(
+        {fit, [photos, extractor, out] {
+           if (!out->empty())
+             check_writable(*out);
+           const std::vector<std::string> names = data::default_terrain_names();
+           const auto by_label = data::read_lab_photos(*photos, names);
+           vision::FeaturePipeline pipeline(vision::default_config(*extractor));
+           std::vector<cv::Mat> all;
+           std::vector<int> labels;
+           for (const auto& [label, list] : by_label)
+             for (const cv::Mat& img : list) {
+               all.push_back(img);
+               labels.push_back(label);
+             }
+           if (all.size() < 2)
+             throw std::invalid_argument("--photos " + *photos + ": fewer than 2 terrain photos");
+           pipeline.fit_normalisation(all);
+           std::vector<std::vector<float>> f;
+           for (const cv::Mat& img : all)
+             f.push_back(pipeline.features(img));
+           const auto nc = vision::leave_one_out_nearest_centroid(f, labels, names);
+           const auto nn = vision::leave_one_out_nearest_neighbour(f, labels, names);
+           std::printf("%s: %zu photos, %s, %d values\n", photos->c_str(), all.size(),
+                       pipeline.label().c_str(), pipeline.output_dim());
+           std::printf("leave-one-out nearest centroid: %d of %d (%.0f%%)\n%s\n", nc.correct(),
+                       nc.total(), 100.0 * nc.accuracy(), nc.to_markdown().c_str());
+           std::printf("leave-one-out 1-NN: %d of %d (%.0f%%)\n", nn.correct(), nn.total(),
+                       100.0 * nn.accuracy());
+           std::printf(
+               "(the normalisation is fitted on every photo, the held-out one included; "
+               "the classes are the photos' own)\n");
+           if (!out->empty()) {
+             pipeline.save(*out);
+             std::printf("pipeline -> %s\n", out->c_str());
+           }
+           return 0;
+         }});
+    auto pipe = std::make_shared<std::string>();
+    auto refs = std::make_shared<std::string>("../shared/data/velociroach-lab/images");
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto* classify = group->add_subcommand(
+        "classify",
+        "Classify photos with a fitted pipeline against reference photos of each terrain: nearest "
+        "centroid and nearest photo (1-NN), distances printed");
+    classify->add_option("--pipeline", *pipe, "Pipeline file (terrain fit --out)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    classify->add_option("--photos", *refs, "Reference photo folder")->capture_default_str();
+    classify->add_option("images", *files, "Photos to classify")
+        ->required()
+        ->check(CLI::ExistingFile);
+    verbs.push_back(
+        {classify, [pipe, refs, files] {
+           vision::FeaturePipeline pipeline = vision::FeaturePipeline::load(*pipe);
+           if (!pipeline.fitted())
+             throw std::invalid_argument("--pipeline " + *pipe + " is not fitted");
+           const std::vector<std::string> names = data::default_terrain_names();
+           std::vector<std::vector<float>> ref;
+           std::vector<int> labels;
+           for (const auto& [label, list] : data::read_lab_photos(*refs, names))
+             for (const cv::Mat& img : list) {
+               ref.push_back(pipeline.features(img));
+               labels.push_back(label);
+             }
+           if (ref.empty())
+             throw std::invalid_argument("--photos " + *refs + ": no reference photos");
+           const auto centroids =
+               vision::class_centroids(ref, labels, static_cast<int>(names.size()));
+           for (const std::string& file : *files) {
+             const cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
+             if (img.empty())
+               throw std::runtime_error(file + ": cannot decode the image");
+             const std::vector<float> f = pipeline.features(img);
+             const int c = vision::nearest_centroid(centroids, f);
+             double d_nn = 0;
+             const int nn = vision::nearest_row(ref, f, -1, &d_nn);
+             std::printf(
+                 "%s: nearest centroid %s (distance %.3f), nearest photo %s (%.3f);", file.c_str(),
+                 names[static_cast<std::size_t>(c)].c_str(),
+                 vision::distance(centroids[static_cast<std::size_t>(c)], f),
+                 names[static_cast<std::size_t>(labels[static_cast<std::size_t>(nn)])].c_str(),
+                 d_nn);
+             for (std::size_t t = 0; t < names.size(); ++t)
+               if (!centroids[t].empty())
+                 std::printf(" %s %.3f", names[t].c_str(), vision::distance(centroids[t], f));
+             std::printf("\n");
+           }
            return 0;
          }});
   }

@@ -15,6 +15,8 @@
 #                   (and an unknown one), an unwritable --out refused before training, no "nan"
 #                   without validation; import-lab --terrain, --force to overwrite, --images
 #                   (photo features; the image model then trains on the real logs)
+#   terrain         fit: a pipeline on the lab photos, leave-one-out accuracy printed and saved;
+#                   classify: a photo with it, nearest centroid and 1-NN with distances
 #   follow          the MPC with a model trained on collected data and the differential drive
 #                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
 #   record          refuses a folder that already holds a data set unless --append (exit 2),
@@ -159,6 +161,20 @@ else
   fail "import-lab --images / train --model image: $(tail -n 2 import_img.txt train_img.txt 2>/dev/null)"
 fi
 expect_error 1 "photo folder nowhere does not exist" import-lab --logs "$logs" --out x_img --images nowhere
+
+# ---- terrain: fit a pipeline on the lab photos, classify a photo with it
+"$roachlab" terrain fit --photos "$logs/images" --out terrain.cfg >terrain_fit.txt
+acc=$(sed -n 's/^leave-one-out nearest centroid: .*(\([0-9]*\)%)$/\1/p' terrain_fit.txt)
+if [ -n "$acc" ] && [ "$acc" -ge 80 ] && grep -q "^leave-one-out 1-NN" terrain_fit.txt && [ -s terrain.cfg ]; then
+  pass "terrain fit: leave-one-out nearest centroid $acc% on the lab photos, pipeline saved"
+else
+  fail "terrain fit: $(head -n 3 terrain_fit.txt)"
+fi
+"$roachlab" terrain classify --pipeline terrain.cfg --photos "$logs/images" "$logs/images/gravel_images_4.jpg" >terrain_cls.txt
+grep -q "nearest centroid gravel" terrain_cls.txt && grep -q " turf [0-9.]*$" terrain_cls.txt &&
+  pass "terrain classify: a gravel photo is gravel, distances to every terrain printed" ||
+  fail "terrain classify: $(cat terrain_cls.txt)"
+expect_error 2 "nope.cfg" terrain classify --pipeline nope.cfg "$logs/images/gravel_images_4.jpg"
 head -c 5000 real.model >trunc.model
 expect_error 1 "truncated" evaluate-model --data real --model trunc.model
 

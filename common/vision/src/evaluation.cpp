@@ -1,5 +1,6 @@
 #include "roachlab/vision/evaluation.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -144,6 +145,51 @@ ConfusionMatrix leave_one_out_nearest_centroid(const std::vector<std::vector<flo
     }
     const auto centroids = class_centroids(train_out, train_labels, k);
     ++cm.counts[labels[i]][nearest_centroid(centroids, held_out)];
+  }
+  return cm;
+}
+
+double distance(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size())
+    throw std::invalid_argument("distance: vectors of different sizes");
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    d2 += d * d;
+  }
+  return std::sqrt(d2);
+}
+
+int nearest_row(const std::vector<std::vector<float>>& rows, const std::vector<float>& x, int skip,
+                double* dist) {
+  int best = -1;
+  double best_d = 0.0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (static_cast<int>(i) == skip)
+      continue;
+    const double d = distance(rows[i], x);
+    if (best < 0 || d < best_d) {
+      best = static_cast<int>(i);
+      best_d = d;
+    }
+  }
+  if (dist != nullptr)
+    *dist = best_d;
+  return best;
+}
+
+ConfusionMatrix leave_one_out_nearest_neighbour(const std::vector<std::vector<float>>& samples,
+                                                const std::vector<int>& labels,
+                                                const std::vector<std::string>& classes) {
+  if (samples.size() != labels.size() || samples.size() < 2)
+    throw std::invalid_argument("leave_one_out: need >= 2 samples with one label each");
+  const int k = static_cast<int>(classes.size());
+  ConfusionMatrix cm;
+  cm.classes = classes;
+  cm.counts.assign(k, std::vector<int>(k, 0));
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const int j = nearest_row(samples, samples[i], static_cast<int>(i));
+    ++cm.counts[labels[i]][labels[static_cast<std::size_t>(j)]];
   }
   return cm;
 }

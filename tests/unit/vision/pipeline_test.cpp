@@ -9,6 +9,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "roachlab/vision/evaluation.hpp"
+
 namespace roachlab::vision {
 namespace {
 
@@ -131,3 +133,19 @@ TEST(Pipeline, RejectsInconsistentConfigsAndInputs) {
 
 }  // namespace
 }  // namespace roachlab::vision
+
+TEST(VisionEvaluation, NearestRowAndLeaveOneOutNearestNeighbour) {
+  const std::vector<std::vector<float>> rows{{0, 0}, {0, 1}, {5, 5}, {5, 6}};
+  const std::vector<int> labels{0, 0, 1, 1};
+  double d = 0;
+  EXPECT_EQ(roachlab::vision::nearest_row(rows, {4.9f, 5.2f}, -1, &d), 2);
+  EXPECT_NEAR(d, std::hypot(0.1, 0.2), 1e-6);
+  EXPECT_EQ(roachlab::vision::nearest_row(rows, {5, 5}, 2), 3);  // itself skipped
+  const auto cm = roachlab::vision::leave_one_out_nearest_neighbour(rows, labels, {"a", "b"});
+  EXPECT_EQ(cm.correct(), 4);
+  // a sample whose nearest other sample is of the other class counts as wrong
+  const auto bad = roachlab::vision::leave_one_out_nearest_neighbour(
+      {{0, 0}, {10, 10}, {0.5f, 0}, {11, 10}}, {0, 0, 1, 1}, {"a", "b"});
+  EXPECT_EQ(bad.correct(), 0);
+  EXPECT_THROW(roachlab::vision::distance({1, 2}, {1}), std::invalid_argument);
+}

@@ -32,6 +32,16 @@ ConfusionMatrix leave_one_out_nearest_centroid(const std::vector<std::vector<flo
                                                const std::vector<std::string>& classes,
                                                const FoldTransform& transform = {});
 
+// The same with the nearest single training sample (1-NN, Euclidean; ties to the lower index).
+ConfusionMatrix leave_one_out_nearest_neighbour(const std::vector<std::vector<float>>& samples,
+                                                const std::vector<int>& labels,
+                                                const std::vector<std::string>& classes);
+// Index of the row of `rows` nearest to `x` (Euclidean), skipping row `skip` (-1: none), and its
+// distance; -1 when there is none.
+int nearest_row(const std::vector<std::vector<float>>& rows, const std::vector<float>& x,
+                int skip = -1, double* distance = nullptr);
+// Euclidean distance of two vectors of the same size.
+double distance(const std::vector<float>& a, const std::vector<float>& b);
 // Nearest centroid of `x` among `centroids` (same rule as above).
 int nearest_centroid(const std::vector<std::vector<float>>& centroids, const std::vector<float>& x);
 // Per-class means of `rows`; classes without rows get an empty centroid (never nearest).
