@@ -9,6 +9,7 @@
 //   onpolicy_rounds [--rounds 3] [--terrain carpet] [--rollouts 200] [--eval-runs 10]
 //                   [--agg-runs 40] [--agg-steps 100] [--epochs 50] [--frame world]
 //                   [--rollout-steps 1] [--seed 1] [--threads 2] [--markdown FILE]
+//                   [--aggregate mpc|random]
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -45,6 +46,9 @@ struct Options {
   std::uint64_t seed = 1;
   int threads = 2;
   std::string markdown;
+  // "mpc" (on-policy) or "random": the control that adds as many random-policy rows instead, so a
+  // gain can be told apart from the gain of more data.
+  std::string aggregate = "mpc";
 };
 
 const planning::PathKind kPaths[4] = {planning::PathKind::kStraight, planning::PathKind::kLeft,
@@ -119,12 +123,15 @@ int main(int argc, char** argv) {
       o.threads = std::stoi(value());
     else if (a == "--markdown")
       o.markdown = value();
+    else if (a == "--aggregate")
+      o.aggregate = value();
     else
       return usage();
   }
   sim::Terrain terrain{};
   if (!sim::terrain_from_name(o.terrain, &terrain) || o.rounds < 0 || o.eval_runs < 2 ||
-      o.agg_runs < 1 || o.agg_steps < 2 || o.epochs < 1 || o.rollout_steps < 1)
+      o.agg_runs < 1 || o.agg_steps < 2 || o.epochs < 1 || o.rollout_steps < 1 ||
+      (o.aggregate != "mpc" && o.aggregate != "random"))
     return usage();
   const learning::Frame frame = data::frame_from_name(o.frame);
   const auto t_all = std::chrono::steady_clock::now();
@@ -183,6 +190,24 @@ int main(int argc, char** argv) {
       break;
     // aggregate: the current model's MPC along the paths, from other seeds than the evaluation's
     t0 = std::chrono::steady_clock::now();
+    if (o.aggregate == "random") {
+      // the control: random-policy rollouts with as many rows as the MPC runs would add
+      const std::size_t target = ds.size() + static_cast<std::size_t>(o.agg_runs) *
+                                                 static_cast<std::size_t>(o.agg_steps);
+      data::CollectionSettings more = cs;
+      more.seed = o.seed + 7919 * static_cast<std::uint64_t>(round + 1);
+      more.first_rollout_id = next_id;
+      more.rollouts = static_cast<std::size_t>(o.agg_runs) *
+                      static_cast<std::size_t>(o.agg_steps) / static_cast<std::size_t>(cs.steps);
+      const data::Dataset extra = data::collect(more);
+      ds = data::concat_datasets({&ds, &extra});
+      for (const std::int32_t id : extra.rollout)
+        next_id = std::max(next_id, id + 1);
+      std::printf("round %d aggregation (random control): %zu rollouts -> %zu rows (MPC target "
+                  "%zu), %.0f s\n",
+                  round + 1, more.rollouts, ds.size(), target, since(t0));
+      continue;
+    }
     for (int k = 0; k < o.agg_runs; ++k) {
       const std::uint64_t seed =
           900000 + 10000 * static_cast<std::uint64_t>(round) + static_cast<std::uint64_t>(k);
@@ -197,11 +222,13 @@ int main(int argc, char** argv) {
 
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "\nOn-policy rounds on %s: %d random rollouts, then per round %d MPC runs of up to "
-                "%d steps (%s, the suite's settings, 25 ms delay) added, the plain model (%s "
+                "\nOn-policy rounds on %s (aggregate: %s): %d random rollouts, then per round %d "
+                "MPC runs of up to %d steps (%s, the suite's settings, 25 ms delay) added (random: "
+                "as many random-policy rows instead), the plain model (%s "
                 "frame, %d-step loss, %d epochs) retrained from scratch; each round scored on the "
                 "same %d runs per path (paired). Cost: the paper's Eqn. 1, mean per point.\n\n",
-                o.terrain.c_str(), o.rollouts, o.agg_runs, o.agg_steps, planning::kDefaultPlanner,
+                o.terrain.c_str(), o.aggregate.c_str(), o.rollouts, o.agg_runs, o.agg_steps,
+                planning::kDefaultPlanner,
                 o.frame.c_str(), o.rollout_steps, o.epochs, o.eval_runs);
   md += buf;
   md +=
