@@ -1,5 +1,6 @@
 #include "roachlab/core/json_text.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace roachlab {
@@ -35,6 +36,14 @@ void append_json_string(std::string& out, std::string_view s) {
     }
   }
   out += '"';
+}
+
+std::string json_number(double v, int significant) {
+  if (!std::isfinite(v))
+    return "null";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
 }
 
 }  // namespace roachlab

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "roachlab/core/json_text.hpp"
+
 namespace roachlab::data {
 namespace {
 
@@ -294,36 +296,6 @@ std::string evaluation_table(const std::vector<Evaluation>& evaluations, int k) 
   return out;
 }
 
-namespace {
-
-std::string json_string(const std::string& v) {
-  std::string out = "\"";
-  for (const char ch : v) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v))
-    return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-}  // namespace
-
 std::string evaluation_json(const std::vector<EvaluationGroup>& groups) {
   std::string out = "{\"groups\": [";
   for (std::size_t g = 0; g < groups.size(); ++g) {
@@ -339,8 +311,8 @@ std::string evaluation_json(const std::vector<EvaluationGroup>& groups) {
                ", \"starts\": " + std::to_string(he.starts);
         for (int q = 0; q < kMetricCount; ++q)
           out += ", " + json_string(metric_name(static_cast<Metric>(q))) + ": " +
-                 json_number(he.rmse[static_cast<std::size_t>(q)]);
-        out += ", \"change_nmse\": " + json_number(he.change_nmse) + "}";
+                 json_number(he.rmse[static_cast<std::size_t>(q)], 9);
+        out += ", \"change_nmse\": " + json_number(he.change_nmse, 9) + "}";
       }
       out += "]}";
     }

@@ -4,22 +4,16 @@
 #include <cstdio>
 #include <type_traits>
 
+#include "roachlab/core/json_text.hpp"
+
 namespace roachlab::monitor {
 
 std::string json_number(double v) {
-  if (!std::isfinite(v))
-    return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return roachlab::json_number(v, 17);
 }
 
 std::string json_number(float v) {
-  if (!std::isfinite(v))
-    return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(v));
-  return buf;
+  return roachlab::json_number(static_cast<double>(v), 9);
 }
 
 namespace {

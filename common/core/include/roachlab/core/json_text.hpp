@@ -17,4 +17,7 @@ inline std::string json_string(std::string_view s) {
   return out;
 }
 
+// A JSON number with `significant` digits (%.*g); null when v is not finite (JSON has no NaN).
+std::string json_number(double v, int significant = 17);
+
 }  // namespace roachlab
