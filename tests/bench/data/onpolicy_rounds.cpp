@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_tools.hpp"
 #include "roachlab/data/data.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/experiments/suite.hpp"
@@ -29,9 +30,7 @@ using namespace roachlab;
 
 namespace {
 
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using test::since;
 
 struct Options {
   int rounds = 3;
@@ -90,44 +89,23 @@ int usage() {
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--rounds")
-      o.rounds = std::stoi(value());
-    else if (a == "--terrain")
-      o.terrain = value();
-    else if (a == "--rollouts")
-      o.rollouts = std::stoi(value());
-    else if (a == "--eval-runs")
-      o.eval_runs = std::stoi(value());
-    else if (a == "--agg-runs")
-      o.agg_runs = std::stoi(value());
-    else if (a == "--agg-steps")
-      o.agg_steps = std::stoi(value());
-    else if (a == "--epochs")
-      o.epochs = std::stoi(value());
-    else if (a == "--frame")
-      o.frame = value();
-    else if (a == "--rollout-steps")
-      o.rollout_steps = std::stoi(value());
-    else if (a == "--seed")
-      o.seed = std::stoull(value());
-    else if (a == "--threads")
-      o.threads = std::stoi(value());
-    else if (a == "--markdown")
-      o.markdown = value();
-    else if (a == "--aggregate")
-      o.aggregate = value();
-    else
-      return usage();
-  }
+  const test::FlagSetters flags{
+      {"--rounds", [&](const std::string& v) { o.rounds = std::stoi(v); }},
+      {"--terrain", [&](const std::string& v) { o.terrain = v; }},
+      {"--rollouts", [&](const std::string& v) { o.rollouts = std::stoi(v); }},
+      {"--eval-runs", [&](const std::string& v) { o.eval_runs = std::stoi(v); }},
+      {"--agg-runs", [&](const std::string& v) { o.agg_runs = std::stoi(v); }},
+      {"--agg-steps", [&](const std::string& v) { o.agg_steps = std::stoi(v); }},
+      {"--epochs", [&](const std::string& v) { o.epochs = std::stoi(v); }},
+      {"--frame", [&](const std::string& v) { o.frame = v; }},
+      {"--rollout-steps", [&](const std::string& v) { o.rollout_steps = std::stoi(v); }},
+      {"--seed", [&](const std::string& v) { o.seed = std::stoull(v); }},
+      {"--threads", [&](const std::string& v) { o.threads = std::stoi(v); }},
+      {"--markdown", [&](const std::string& v) { o.markdown = v; }},
+      {"--aggregate", [&](const std::string& v) { o.aggregate = v; }},
+  };
+  if (!test::parse_flags(argc, argv, flags))
+    return usage();
   sim::Terrain terrain{};
   if (!sim::terrain_from_name(o.terrain, &terrain) || o.rounds < 0 || o.eval_runs < 2 ||
       o.agg_runs < 1 || o.agg_steps < 2 || o.epochs < 1 || o.rollout_steps < 1 ||
@@ -192,20 +170,21 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     if (o.aggregate == "random") {
       // the control: random-policy rollouts with as many rows as the MPC runs would add
-      const std::size_t target = ds.size() + static_cast<std::size_t>(o.agg_runs) *
-                                                 static_cast<std::size_t>(o.agg_steps);
+      const std::size_t target =
+          ds.size() + static_cast<std::size_t>(o.agg_runs) * static_cast<std::size_t>(o.agg_steps);
       data::CollectionSettings more = cs;
       more.seed = o.seed + 7919 * static_cast<std::uint64_t>(round + 1);
       more.first_rollout_id = next_id;
-      more.rollouts = static_cast<std::size_t>(o.agg_runs) *
-                      static_cast<std::size_t>(o.agg_steps) / static_cast<std::size_t>(cs.steps);
+      more.rollouts = static_cast<std::size_t>(o.agg_runs) * static_cast<std::size_t>(o.agg_steps) /
+                      static_cast<std::size_t>(cs.steps);
       const data::Dataset extra = data::collect(more);
       ds = data::concat_datasets({&ds, &extra});
       for (const std::int32_t id : extra.rollout)
         next_id = std::max(next_id, id + 1);
-      std::printf("round %d aggregation (random control): %zu rollouts -> %zu rows (MPC target "
-                  "%zu), %.0f s\n",
-                  round + 1, more.rollouts, ds.size(), target, since(t0));
+      std::printf(
+          "round %d aggregation (random control): %zu rollouts -> %zu rows (MPC target "
+          "%zu), %.0f s\n",
+          round + 1, more.rollouts, ds.size(), target, since(t0));
       continue;
     }
     for (int k = 0; k < o.agg_runs; ++k) {
@@ -228,8 +207,7 @@ int main(int argc, char** argv) {
                 "frame, %d-step loss, %d epochs) retrained from scratch; each round scored on the "
                 "same %d runs per path (paired). Cost: the paper's Eqn. 1, mean per point.\n\n",
                 o.terrain.c_str(), o.aggregate.c_str(), o.rollouts, o.agg_runs, o.agg_steps,
-                planning::kDefaultPlanner,
-                o.frame.c_str(), o.rollout_steps, o.epochs, o.eval_runs);
+                planning::kDefaultPlanner, o.frame.c_str(), o.rollout_steps, o.epochs, o.eval_runs);
   md += buf;
   md +=
       "| round | rows | straight | left | right | zigzag | mean | Δ to round 0 [95%] |\n"
@@ -256,10 +234,9 @@ int main(int argc, char** argv) {
   }
   std::snprintf(buf, sizeof buf, "\nTotal %.0f s.\n", since(t_all));
   md += buf;
-  std::fputs(md.c_str(), stdout);
-  if (!o.markdown.empty()) {
-    std::ofstream out(o.markdown);
-    out << md;
+  if (!test::emit_markdown(md, o.markdown)) {
+    std::fprintf(stderr, "cannot write %s\n", o.markdown.c_str());
+    return 1;
   }
   return 0;
 }

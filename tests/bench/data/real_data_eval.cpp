@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_tools.hpp"
 #include "roachlab/core/splitmix64.hpp"
 #include "roachlab/data/data.hpp"
 #include "roachlab/data/lab_photos.hpp"
@@ -28,9 +29,7 @@ namespace {
 
 using core::splitmix64;
 
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using test::since;
 
 struct Options {
   int epochs = 20;
@@ -64,31 +63,18 @@ learning::TrainResult train_model(learning::DynamicsModel& model, const data::Da
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--epochs")
-      o.epochs = std::stoi(value());
-    else if (a == "--seed")
-      o.seed = std::stoull(value());
-    else if (a == "--threads")
-      o.threads = std::stoi(value());
-    else if (a == "--lab")
-      o.lab = value();
-    else if (a == "--markdown")
-      o.markdown = value();
-    else {
-      std::fprintf(stderr,
-                   "usage: real_data_eval [--epochs N] [--seed S] [--threads T] [--lab DIR] "
-                   "[--markdown FILE]\n");
-      return 2;
-    }
+  const test::FlagSetters flags{
+      {"--epochs", [&](const std::string& v) { o.epochs = std::stoi(v); }},
+      {"--seed", [&](const std::string& v) { o.seed = std::stoull(v); }},
+      {"--threads", [&](const std::string& v) { o.threads = std::stoi(v); }},
+      {"--lab", [&](const std::string& v) { o.lab = v; }},
+      {"--markdown", [&](const std::string& v) { o.markdown = v; }},
+  };
+  if (!test::parse_flags(argc, argv, flags)) {
+    std::fprintf(stderr,
+                 "usage: real_data_eval [--epochs N] [--seed S] [--threads T] [--lab DIR] "
+                 "[--markdown FILE]\n");
+    return 2;
   }
   const auto t_all = std::chrono::steady_clock::now();
 
@@ -230,10 +216,9 @@ int main(int argc, char** argv) {
                 "both baselines at k = 1 and 5 on every metric: %s\n",
                 train_seconds, since(t0), since(t_all), all_beat ? "yes" : "no");
   md += tail;
-  std::fputs(md.c_str(), stdout);
-  if (!o.markdown.empty()) {
-    std::ofstream out(o.markdown);
-    out << md;
+  if (!test::emit_markdown(md, o.markdown)) {
+    std::fprintf(stderr, "cannot write %s\n", o.markdown.c_str());
+    return 1;
   }
   return 0;
 }

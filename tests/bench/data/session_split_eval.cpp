@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_tools.hpp"
 #include "roachlab/data/data.hpp"
 #include "roachlab/learning/learning.hpp"
 
@@ -25,9 +26,7 @@ using namespace roachlab;
 
 namespace {
 
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using test::since;
 
 struct Options {
   int epochs = 50;
@@ -114,18 +113,24 @@ std::vector<Variant> all_variants() {
          t.batch_size = 250;
        },
        learning::Frame::kHeading},
-      {"hfms5es_h250", "hfms5es with 2 x 250 hidden units",
+      {"hfms5es_h250",
+       "hfms5es with 2 x 250 hidden units",
        [es](learning::TrainSettings& t, int epochs) {
          es(t, epochs);
          t.rollout_steps = 5;
        },
-       learning::Frame::kHeading, 1, {250, 250}},
-      {"hfms5es_h3", "hfms5es with 3 x 500 hidden units",
+       learning::Frame::kHeading,
+       1,
+       {250, 250}},
+      {"hfms5es_h3",
+       "hfms5es with 3 x 500 hidden units",
        [es](learning::TrainSettings& t, int epochs) {
          es(t, epochs);
          t.rollout_steps = 5;
        },
-       learning::Frame::kHeading, 1, {500, 500, 500}},
+       learning::Frame::kHeading,
+       1,
+       {500, 500, 500}},
       {"ens5", "5-member ensemble (mean) of the paper's model",
        [](learning::TrainSettings&, int) {}, learning::Frame::kWorld, 5},
       {"hfms10es", "heading frame, multi-step loss k = 10, early stopping",
@@ -197,35 +202,22 @@ int usage() {
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--epochs") {
-      o.epochs = std::stoi(value());
-    } else if (a == "--seeds") {
-      o.seeds.clear();
-      for (const std::string& s : split_list(value()))
-        o.seeds.push_back(std::stoull(s));
-    } else if (a == "--threads") {
-      o.threads = std::stoi(value());
-    } else if (a == "--held-out") {
-      o.held_out = std::stod(value());
-    } else if (a == "--variants") {
-      o.variants = split_list(value());
-    } else if (a == "--lab") {
-      o.lab = value();
-    } else if (a == "--markdown") {
-      o.markdown = value();
-    } else {
-      return usage();
-    }
-  }
+  const test::FlagSetters flags{
+      {"--epochs", [&](const std::string& v) { o.epochs = std::stoi(v); }},
+      {"--seeds",
+       [&](const std::string& v) {
+         o.seeds.clear();
+         for (const std::string& s : split_list(v))
+           o.seeds.push_back(std::stoull(s));
+       }},
+      {"--threads", [&](const std::string& v) { o.threads = std::stoi(v); }},
+      {"--held-out", [&](const std::string& v) { o.held_out = std::stod(v); }},
+      {"--variants", [&](const std::string& v) { o.variants = split_list(v); }},
+      {"--lab", [&](const std::string& v) { o.lab = v; }},
+      {"--markdown", [&](const std::string& v) { o.markdown = v; }},
+  };
+  if (!test::parse_flags(argc, argv, flags))
+    return usage();
   if (o.epochs < 1 || o.seeds.empty() || o.threads < 1)
     return usage();
   std::vector<Variant> variants;
@@ -366,10 +358,9 @@ int main(int argc, char** argv) {
   }
   std::snprintf(buf, sizeof buf, "\nTotal %.0f s.\n", since(t_all));
   md += buf;
-  std::fputs(md.c_str(), stdout);
-  if (!o.markdown.empty()) {
-    std::ofstream out(o.markdown);
-    out << md;
+  if (!test::emit_markdown(md, o.markdown)) {
+    std::fprintf(stderr, "cannot write %s\n", o.markdown.c_str());
+    return 1;
   }
   return 0;
 }
