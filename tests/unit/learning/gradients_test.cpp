@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "synthetic_dynamics.hpp"
@@ -72,6 +73,42 @@ double reference_loss(const DynamicsModel& model, const std::vector<LayerD>& L, 
   return (reference_forward(model, L, x, c) - y).squaredNorm() / static_cast<double>(y.size());
 }
 
+// Central differences of `loss` (a double-precision reference of the layers L) against the
+// analytic `grads`, over about max_entries evenly spaced entries of every tensor; per tensor
+// ||analytic - numeric|| <= rel * ||numeric|| + 1e-7 and the gradient not all zero.
+void compare_with_finite_differences(std::vector<LayerD>& L, const LayerList& grads,
+                                     const std::function<double()>& loss, Eigen::Index max_entries,
+                                     double rel, const std::string& what) {
+  const double h = 1e-5;
+  for (std::size_t li = 0; li < L.size(); ++li) {
+    for (int which = 0; which < 2; ++which) {
+      double* p = which == 0 ? L[li].w.data() : L[li].b.data();
+      const float* g = which == 0 ? grads[li].weight.data() : grads[li].bias.data();
+      const Eigen::Index size = which == 0 ? L[li].w.size() : L[li].b.size();
+      const Eigen::Index stride = std::max<Eigen::Index>(1, size / max_entries);
+      double err2 = 0.0, num2 = 0.0, ana2 = 0.0;
+      for (Eigen::Index i = 0; i < size; i += stride) {
+        const double keep = p[i];
+        p[i] = keep + h;
+        const double lp = loss();
+        p[i] = keep - h;
+        const double lm = loss();
+        p[i] = keep;
+        const double num = (lp - lm) / (2.0 * h);
+        err2 += (num - g[i]) * (num - g[i]);
+        num2 += num * num;
+        ana2 += static_cast<double>(g[i]) * g[i];
+      }
+      const std::string name =
+          what + " layer " + std::to_string(li) + (which == 0 ? " weight" : " bias");
+      EXPECT_GT(std::sqrt(ana2), 1e-6) << name << ": gradient is zero, the check is vacuous";
+      EXPECT_LE(std::sqrt(err2), rel * std::sqrt(num2) + 1e-7)
+          << name << ": |analytic - numeric| = " << std::sqrt(err2)
+          << ", |numeric| = " << std::sqrt(num2);
+    }
+  }
+}
+
 // Checks about max_entries_per_tensor evenly spaced entries of every tensor.
 void check_gradients(const DynamicsModel& model, const Matrix& x, const Matrix& c, const Matrix& y,
                      Eigen::Index max_entries_per_tensor) {
@@ -84,34 +121,9 @@ void check_gradients(const DynamicsModel& model, const Matrix& x, const Matrix& 
   const MatD xd = x.cast<double>(), cd = c.cast<double>(), yd = y.cast<double>();
   // the reference forward agrees with the library's forward
   EXPECT_NEAR(reference_loss(model, L, xd, cd, yd), loss, 1e-5 * loss);
-  const double h = 1e-5;
-  for (std::size_t li = 0; li < L.size(); ++li) {
-    for (int which = 0; which < 2; ++which) {
-      double* p = which == 0 ? L[li].w.data() : L[li].b.data();
-      const float* g = which == 0 ? grads[li].weight.data() : grads[li].bias.data();
-      const Eigen::Index size = which == 0 ? L[li].w.size() : L[li].b.size();
-      const Eigen::Index stride = std::max<Eigen::Index>(1, size / max_entries_per_tensor);
-      double err2 = 0.0, num2 = 0.0, ana2 = 0.0;
-      for (Eigen::Index i = 0; i < size; i += stride) {
-        const double keep = p[i];
-        p[i] = keep + h;
-        const double lp = reference_loss(model, L, xd, cd, yd);
-        p[i] = keep - h;
-        const double lm = reference_loss(model, L, xd, cd, yd);
-        p[i] = keep;
-        const double num = (lp - lm) / (2.0 * h);
-        err2 += (num - g[i]) * (num - g[i]);
-        num2 += num * num;
-        ana2 += static_cast<double>(g[i]) * g[i];
-      }
-      const std::string name = std::string(to_string(model.kind())) + " layer " +
-                               std::to_string(li) + (which == 0 ? " weight" : " bias");
-      EXPECT_GT(std::sqrt(ana2), 1e-6) << name << ": gradient is zero, the check is vacuous";
-      EXPECT_LE(std::sqrt(err2), 1e-4 * std::sqrt(num2) + 1e-7)
-          << name << ": |analytic - numeric| = " << std::sqrt(err2)
-          << ", |numeric| = " << std::sqrt(num2);
-    }
-  }
+  compare_with_finite_differences(
+      L, grads, [&] { return reference_loss(model, L, xd, cd, yd); }, max_entries_per_tensor, 1e-4,
+      to_string(model.kind()));
 }
 
 TEST(LearningGradients, PlainSmallAllEntries) {
@@ -272,34 +284,11 @@ void check_multistep_gradients(DynamicsModel& model, const TrainingData& d, int 
   EXPECT_NEAR(multistep_loss(model, d, k, 1), loss, 1e-6 * loss);
   std::vector<LayerD> L = to_double(model.layers());
   EXPECT_NEAR(reference_multistep_loss(model, L, d, k), loss, 1e-4 * loss);
-  const double h = 1e-5;
-  for (std::size_t li = 0; li < L.size(); ++li) {
-    for (int which = 0; which < 2; ++which) {
-      double* p = which == 0 ? L[li].w.data() : L[li].b.data();
-      const float* g = which == 0 ? grads[li].weight.data() : grads[li].bias.data();
-      const Eigen::Index size = which == 0 ? L[li].w.size() : L[li].b.size();
-      double err2 = 0.0, num2 = 0.0;
-      for (Eigen::Index i = 0; i < size; ++i) {
-        const double keep = p[i];
-        p[i] = keep + h;
-        const double lp = reference_multistep_loss(model, L, d, k);
-        p[i] = keep - h;
-        const double lm = reference_multistep_loss(model, L, d, k);
-        p[i] = keep;
-        const double num = (lp - lm) / (2.0 * h);
-        err2 += (num - g[i]) * (num - g[i]);
-        num2 += num * num;
-      }
-      const std::string name = std::string(to_string(model.kind())) + " k " + std::to_string(k) +
-                               " layer " + std::to_string(li) + (which == 0 ? " weight" : " bias");
-      EXPECT_GT(std::sqrt(num2), 1e-6) << name << ": gradient is zero, the check is vacuous";
-      // float forward / backward through k steps against a double reference: 1e-3 relative
-      // (a missing term, e.g. the path through the predicted state, is off by O(1))
-      EXPECT_LE(std::sqrt(err2), 1e-3 * std::sqrt(num2) + 1e-7)
-          << name << ": |analytic - numeric| = " << std::sqrt(err2)
-          << ", |numeric| = " << std::sqrt(num2);
-    }
-  }
+  // float forward / backward through k steps against a double reference: 1e-3 relative (a
+  // missing term, e.g. the path through the predicted state, is off by O(1))
+  compare_with_finite_differences(
+      L, grads, [&] { return reference_multistep_loss(model, L, d, k); }, 1 << 20, 1e-3,
+      std::string(to_string(model.kind())) + " k " + std::to_string(k));
 }
 
 TEST(LearningGradients, MultiStepLossPlainMatchesFiniteDifferences) {
