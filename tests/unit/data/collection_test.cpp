@@ -298,8 +298,9 @@ TEST(DataCollection, AppendRunAddsAClosedLoopRunAsOneRollout) {
     EXPECT_EQ(ds.step[t], static_cast<std::int32_t>(t));
     EXPECT_NEAR(ds.t[t], 0.1 * static_cast<double>(t), 1e-12);
     EXPECT_EQ(ds.states[t], run.states[t]);
-    if (t < 12)
+    if (t < 12) {
       EXPECT_EQ(ds.actions[t], run.actions[t]);
+    }
   }
   EXPECT_EQ(ds.actions[12], (state::Action{0.0, 0.0}));
   EXPECT_THROW(data::append_run(ds, run, 7, 0), std::invalid_argument);  // id taken
