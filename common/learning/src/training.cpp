@@ -26,6 +26,13 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_
 }
 
 // Raw network input [s'; a] of the given samples.
+Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
+  Matrix out(m.rows(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t c = 0; c < idx.size(); ++c)
+    out.col(c) = m.col(idx[c]);
+  return out;
+}
+
 Matrix gather_input(const DynamicsModel& model, const TrainingData& d,
                     const std::vector<Eigen::Index>& idx) {
   const int ns = model.layout().network_state_dim();
@@ -35,35 +42,18 @@ Matrix gather_input(const DynamicsModel& model, const TrainingData& d,
     x.col(c).head(ns) = d.states.col(idx[c]).segment(skip, ns);
     x.col(c).tail(model.layout().action_dim) = d.actions.col(idx[c]);
   }
-  if (model.layout().frame != Frame::kWorld) {
-    Matrix states(d.states.rows(), x.cols());
-    for (std::size_t c = 0; c < idx.size(); ++c)
-      states.col(static_cast<Eigen::Index>(c)) = d.states.col(idx[c]);
-    network_state_rows(model.layout(), states, x.topRows(ns));
-  }
+  if (model.layout().frame != Frame::kWorld)
+    network_state_rows(model.layout(), gather(d.states, idx), x.topRows(ns));
   return x;
 }
 
 // The measured changes of the samples idx in the model's frame (the training targets).
 Matrix gather_targets(const DynamicsModel& model, const TrainingData& d,
                       const std::vector<Eigen::Index>& idx) {
-  Matrix y(d.deltas.rows(), static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t c = 0; c < idx.size(); ++c)
-    y.col(static_cast<Eigen::Index>(c)) = d.deltas.col(idx[c]);
-  if (model.layout().frame != Frame::kWorld) {
-    Matrix states(d.states.rows(), y.cols());
-    for (std::size_t c = 0; c < idx.size(); ++c)
-      states.col(static_cast<Eigen::Index>(c)) = d.states.col(idx[c]);
-    rotate_change(model.layout(), states, y, false);
-  }
+  Matrix y = gather(d.deltas, idx);
+  if (model.layout().frame != Frame::kWorld)
+    rotate_change(model.layout(), gather(d.states, idx), y, false);
   return y;
-}
-
-Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
-  Matrix out(m.rows(), static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t c = 0; c < idx.size(); ++c)
-    out.col(c) = m.col(idx[c]);
-  return out;
 }
 
 void check_data(const DynamicsModel& model, const TrainingData& d) {
@@ -318,6 +308,14 @@ double multistep_eval(const DynamicsModel& model, const TrainingData& d,
   return sum / static_cast<double>(n);
 }
 
+// 0, 1, ..., N - 1.
+std::vector<Eigen::Index> every_sample(const TrainingData& d) {
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(d.size()));
+  for (Eigen::Index i = 0; i < d.size(); ++i)
+    all[static_cast<std::size_t>(i)] = i;
+  return all;
+}
+
 void check_steps(const TrainingData& d) {
   if (d.steps.size() != d.rollout_ids.size())
     throw std::invalid_argument(
@@ -427,9 +425,6 @@ double loss_and_gradient(const DynamicsModel& model, const ConstMatrixRef& x,
 
 double normalized_mse(const DynamicsModel& model, const TrainingData& data, int threads) {
   check_data(model, data);
-  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
-  for (Eigen::Index i = 0; i < data.size(); ++i)
-    all[static_cast<std::size_t>(i)] = i;
   Matrix x(model.input_dim(), data.size());
   model.normalize_input(data.states, data.actions, x);
   Matrix y = data.deltas;
@@ -444,9 +439,7 @@ double multistep_loss(const DynamicsModel& model, const TrainingData& data, int 
   check_steps(data);
   if (k < 1)
     throw std::invalid_argument("multistep_loss: k must be >= 1");
-  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
-  for (Eigen::Index i = 0; i < data.size(); ++i)
-    all[static_cast<std::size_t>(i)] = i;
+  const std::vector<Eigen::Index> all = every_sample(data);
   MultiStepWork w;
   return multistep_eval(model, data, all, k, 1000, threads, w);
 }
@@ -457,9 +450,7 @@ double multistep_loss_and_gradient(const DynamicsModel& model, const TrainingDat
   check_steps(data);
   if (k < 1)
     throw std::invalid_argument("multistep_loss_and_gradient: k must be >= 1");
-  std::vector<Eigen::Index> all(static_cast<std::size_t>(data.size()));
-  for (Eigen::Index i = 0; i < data.size(); ++i)
-    all[static_cast<std::size_t>(i)] = i;
+  const std::vector<Eigen::Index> all = every_sample(data);
   const std::vector<std::size_t> starts = chain_starts(consecutive_runs(data, all), k, nullptr);
   if (starts.empty())
     throw std::invalid_argument("multistep_loss_and_gradient: no chain of k transitions");
