@@ -83,7 +83,7 @@ TEST(ServiceApp, MissingConfigFileIsAnError) {
 void stops_cleanly_on(int signal) {
   // A valid config file sets the flags; the probe then waits for a reader that never comes.
   const auto cfg = temp_file("good.toml",
-                             "domain = 124\ntransport = \"loopback\"\nwait-readers = 1\n"
+                             "domain = 74\ntransport = \"loopback\"\nwait-readers = 1\n"
                              "match-timeout-ms = 60000\nlog-level = \"warn\"\n");
   ChildProcess p({DDS_PROBE_PATH, "--config", cfg}, Output::kCaptureBoth);
   std::this_thread::sleep_for(1500ms);

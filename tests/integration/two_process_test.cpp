@@ -98,10 +98,10 @@ void exchange(const std::string& transport, int domain) {
 }
 
 TEST(TwoProcess, UdpLoopbackOnly) {
-  exchange("loopback", 121);
+  exchange("loopback", 71);
 }
 TEST(TwoProcess, SharedMemoryOnly) {
-  exchange("shm", 122);
+  exchange("shm", 72);
 }
 
 }  // namespace

@@ -26,10 +26,10 @@ target_link_libraries(fastdds_peer PRIVATE roachlab_runtime roachlab_test_sample
 foreach(_direction fastdds-to-cyclone cyclone-to-fastdds)
   if(_direction STREQUAL fastdds-to-cyclone)
     set(_name interop.cyclone_reads_every_fastdds_topic)
-    set(_domain 123)
+    set(_domain 73)
   else()
     set(_name interop.fastdds_reads_every_cyclone_topic)
-    set(_domain 122)
+    set(_domain 88)
   endif()
   add_test(NAME ${_name}
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_interop.sh" $<TARGET_FILE:fastdds_peer>

@@ -16,7 +16,7 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 using roachlab::test::counter_of;
-constexpr int kDomain = 130;
+constexpr int kDomain = 80;
 
 TEST(GatewayCorruption, EveryGoodReplyPublishedAndDamagedOnesCountedExactly) {
   roachlab::dds::Participant participant(roachlab::test::loopback_config("corrupt_test", kDomain));

@@ -24,7 +24,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using roachlab::test::ChildProcess;
 
-constexpr int kDomain = 126;
+constexpr int kDomain = 76;
 
 // Waits up to `limit` for the left legs to turn faster than `rate` [rad/s]; true if they did.
 bool wait_walking(roachlab::twin::RealtimeTwin& twin, double rate, std::chrono::seconds limit) {

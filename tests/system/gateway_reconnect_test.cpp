@@ -35,7 +35,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 132;
+constexpr int kDomain = 82;
 using roachlab::kTwoPi;
 
 constexpr float kBeforeUnplug = 4.0F;  // [rev/s]

@@ -24,8 +24,8 @@ namespace {
 
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 127;
-constexpr int kForgeryDomain = 136;  // its own: ctest runs the two tests in parallel
+constexpr int kDomain = 77;
+constexpr int kForgeryDomain = 86;  // its own: ctest runs the two tests in parallel
 
 TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
   roachlab::twin::TwinConfig cfg;
@@ -148,11 +148,18 @@ TEST(Mocap, DatagramsNotFromTheServerAreCountedAndDropped) {
       roachlab::io::Endpoint from;
       if (fds[0].revents & POLLIN) {
         const std::size_t n = front.receive(buf, sizeof(buf), &from, 0ms);
-        if (n > 0) {
-          std::lock_guard<std::mutex> lock(mutex);
+        // The client is whoever sends the first NatNet CONNECT; anything else reaching this port
+        // (on a shared host, a DDS participant's unicast discovery can land on any free port) is
+        // neither forwarded nor taken for the mocap.
+        std::lock_guard<std::mutex> lock(mutex);
+        const auto msg =
+            roachlab::protocol::natnet::split_message(roachlab::protocol::ByteSpan(buf, n));
+        if (!client && msg.ok() &&
+            static_cast<roachlab::protocol::natnet::MessageId>(msg->id) ==
+                roachlab::protocol::natnet::MessageId::connect)
           client = from;
+        if (n > 0 && client && from.address == client->address && from.port == client->port)
           back.send_to(buf, n, twin_ep);
-        }
       }
       if (fds[1].revents & POLLIN) {
         const std::size_t n = back.receive(buf, sizeof(buf), &from, 0ms);

@@ -17,7 +17,7 @@ fi
 private_netns roachlab_ds
 run() { in_ns "$@"; }
 export ROS_DISCOVERY_SERVER=127.0.0.1:11811
-common=(--transport udp --domain 144 --qos-file "$qos" --log-level warn --host-name lab3)
+common=(--transport udp --domain 94 --qos-file "$qos" --log-level warn --host-name lab3)
 run fast-discovery-server -i 0 -l 127.0.0.1 -p 11811 >"$work/server.log" 2>&1 &
 sleep 1
 run "$sim" "${common[@]}" --radio-link "$work/radio0" --natnet-port 16144 --camera-rate 0 \

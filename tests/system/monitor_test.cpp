@@ -21,7 +21,7 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 namespace json = roachlab::data::json;
-constexpr int kDomain = 140;
+constexpr int kDomain = 90;
 
 struct CliRun {
   int rc;

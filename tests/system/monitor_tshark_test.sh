@@ -16,7 +16,7 @@ fi
 . "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
 private_netns roachlab_tshark
 run() { in_ns "$@"; }
-common=(--transport loopback --domain 142 --qos-file "$qos" --log-level warn --host-name lab1)
+common=(--transport loopback --domain 92 --qos-file "$qos" --log-level warn --host-name lab1)
 # Capture first, so the discovery announcements (which carry topic and type names) are in it.
 run tshark -q -i lo -f udp -a duration:9 -w "$work/rtps.pcapng" >"$work/tshark.log" 2>&1 &
 tshark_pid=$!

@@ -147,7 +147,7 @@ check() { # description, condition...
 
 # Every DDS client of the test (probe, roachlab status) runs on host C like the planner.
 dds_env() {
-  local e=(env ROACHLAB_DOMAIN=150 ROACHLAB_TRANSPORT=udp ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml")
+  local e=(env ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml")
   [ "$mode" = server ] && e+=(ROS_DISCOVERY_SERVER=10.77.0.1:11811)
   echo "${e[@]}"
 }
@@ -212,7 +212,7 @@ for mode in $modes; do
 
   if [ "$mode" = server ]; then
     # Multicast is really blocked: a participant that is not a client of the server sees nothing.
-    ip netns exec "$(ns_of c)" env ROACHLAB_DOMAIN=150 ROACHLAB_TRANSPORT=udp \
+    ip netns exec "$(ns_of c)" env ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp \
       ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml" "$build/services/roachlab/roachlab" \
       --host-name c-nods --log-level warn status --wait-ms 2500 >"$work/nods.txt" 2>&1 || true
     check "without the server, host C discovers no service (multicast blocked)" \

@@ -18,7 +18,7 @@
 namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 131;
+constexpr int kDomain = 81;
 
 TEST(PlannerLoop, DifferentialDriveFollowsTheStraightPathOverDds) {
   roachlab::dds::Participant participant(roachlab::test::loopback_config("loop_test", kDomain));

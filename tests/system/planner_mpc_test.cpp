@@ -22,7 +22,7 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 using roachlab::test::counter_of;
-constexpr int kDomain = 137;
+constexpr int kDomain = 87;
 
 TEST(PlannerMpc, DefaultPlannerFollowsTheStraightPathOverDdsOnTime) {
   const std::string dir = "/tmp/roachlab_mpc_" + std::to_string(getpid());

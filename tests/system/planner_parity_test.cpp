@@ -42,7 +42,7 @@ using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 namespace fs = std::filesystem;
 namespace planning = roachlab::planning;
-constexpr int kDomain = 160;
+constexpr int kDomain = 98;
 // Runs per path (env ROACHLAB_PARITY_RUNS): single runs' costs vary with a coefficient of
 // variation of ~0.3 (docs/planner.md), so with 16 runs on each side the ratio of the means has a
 // standard error of ~10%.

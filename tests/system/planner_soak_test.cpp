@@ -20,7 +20,7 @@ namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
 using roachlab::test::counter_of;
-constexpr int kDomain = 134;
+constexpr int kDomain = 84;
 
 TEST(PlannerSoak, SixtySecondsOfMpcOverDdsWithoutADeadlineMiss) {
   const std::string dir = "/tmp/roachlab_soak_" + std::to_string(getpid());

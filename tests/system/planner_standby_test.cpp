@@ -22,7 +22,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 135;
+constexpr int kDomain = 85;
 
 struct Delivered {
   Clock::time_point at;

@@ -21,7 +21,7 @@
 namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 133;
+constexpr int kDomain = 83;
 
 TEST(Recorder, ExploreModeDataFromLiveTopics) {
   const std::string port = std::to_string(20000 + (getpid() + 13) % 20000);

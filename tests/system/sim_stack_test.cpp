@@ -19,7 +19,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 128;
+constexpr int kDomain = 78;
 
 TEST(SimStack, SimGatewayMocapAndDriveAsSeparateProcesses) {
   const std::string port = std::to_string(20000 + getpid() % 20000);

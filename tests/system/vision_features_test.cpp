@@ -24,7 +24,7 @@
 namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-constexpr int kDomain = 129;
+constexpr int kDomain = 79;
 
 TEST(VisionFeatures, FeaturesFromTheSimulatedCameraAndBadFramesCounted) {
   const std::string photos = roachlab::test::shared_path("data/velociroach-lab/images").string();

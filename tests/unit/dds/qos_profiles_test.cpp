@@ -17,7 +17,7 @@ ParticipantConfig config(const std::string& transport = "loopback") {
   ParticipantConfig cfg;
   cfg.service = "qos_test";
   cfg.host = "test";
-  cfg.domain_id = 120;
+  cfg.domain_id = 70;
   cfg.qos_file = ROACHLAB_QOS_FILE_PATH;
   cfg.transport = transport;
   return cfg;

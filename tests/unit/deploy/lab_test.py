@@ -42,7 +42,7 @@ class Tmp(unittest.TestCase):
 MINIMAL = """
 [lab]
 name = "t"
-domain = 151
+domain = 96
 transport = "udp"
 [hosts.a]
 address = "10.0.0.1"
@@ -63,7 +63,7 @@ class Validation(Tmp):
         r = lab(self.manifest(MINIMAL), "check")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("--host-name a --seed 3", r.stdout)
-        self.assertIn("ROACHLAB_DOMAIN=151 ROACHLAB_TRANSPORT=udp", r.stdout)
+        self.assertIn("ROACHLAB_DOMAIN=96 ROACHLAB_TRANSPORT=udp", r.stdout)
 
     def test_unknown_service(self):
         self.expect_error(MINIMAL.replace("services.sim", "services.plannr"),
@@ -77,11 +77,11 @@ class Validation(Tmp):
 
     def test_bad_domain(self):
         for d in ("300", "-1", '"x"', "1.5"):
-            self.expect_error(MINIMAL.replace("domain = 151", f"domain = {d}"),
+            self.expect_error(MINIMAL.replace("domain = 96", f"domain = {d}"),
                               "domain must be an integer 0..232")
 
     def test_missing_domain(self):
-        self.expect_error(MINIMAL.replace("domain = 151\n", ""), "domain must be")
+        self.expect_error(MINIMAL.replace("domain = 96\n", ""), "domain must be")
 
     def test_bad_transport_and_discovery(self):
         self.expect_error(MINIMAL.replace('"udp"', '"tcp"'), "transport 'tcp'")
@@ -178,7 +178,7 @@ class CommandLines(unittest.TestCase):
         self.assertEqual(order, sorted(order))
         for _, argv in runs[1:]:
             self.assertIn("ROS_DISCOVERY_SERVER=10.77.0.1:11811", argv[6])
-            self.assertIn("ROACHLAB_DOMAIN=150 ROACHLAB_TRANSPORT=udp", argv[6])
+            self.assertIn("ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp", argv[6])
         self.assertIn("--host-name c --planner mppi", runs[3][1][6])
 
     def test_multicast_has_no_server(self):
@@ -241,7 +241,7 @@ class Processes(Tmp):
         m = self.manifest(f"""
             [lab]
             name = "p"
-            domain = 152
+            domain = 97
             transport = "loopback"
             run_dir = "{self.dir}/run"
             stop_grace_s = 0.5
@@ -262,7 +262,7 @@ class Processes(Tmp):
         os.kill(sim_pid, 0)
         log = (run / "sim.log").read_text()
         self.assertIn(f"sim args: --host-name h --radio-link {run}/radio0 --log-level info", log)
-        self.assertIn("domain 152", log)
+        self.assertIn("domain 97", log)
         r = lab(m, "start", "--service", "sim")
         self.assertIn("already running", r.stdout)
         self.assertEqual(int((run / "sim.pid").read_text()), sim_pid)
@@ -318,7 +318,7 @@ class Systemd(Tmp):
             self.assertIn(line, unit)
         self.assertNotIn("discovery-server", (out / "b" / "roachlab@.service").read_text())
         env_sim = (out / "a" / "env" / "sim.env").read_text().splitlines()
-        self.assertIn("ROACHLAB_DOMAIN=150", env_sim)
+        self.assertIn("ROACHLAB_DOMAIN=95", env_sim)
         self.assertIn("ROACHLAB_TRANSPORT=udp", env_sim)
         self.assertIn("ROS_DISCOVERY_SERVER=10.77.0.1:11811", env_sim)
         self.assertIn("ROACHLAB_RUN_DIR=/var/tmp/roachlab/sim-three-netns/a", env_sim)
