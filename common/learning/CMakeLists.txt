@@ -2,6 +2,7 @@
 # training (hand-written backprop, Adam). Pure library: no process-level I/O except model files
 # at paths the caller gives.
 add_library(roachlab_learning STATIC
+  src/ensemble.cpp
   src/folded.cpp
   src/frame.cpp
   src/model.cpp

@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
     cfg.mode = roachlab::planning::is_sampling_planner(cfg.planner) ? "mpc" : cfg.planner;
     const auto cc = planner.config();
     cfg.mpc = cc.mpc;
+    cfg.ensemble_mode = cc.ensemble_mode;
     cfg.diff = cc.diff;
     cfg.explore = cc.explore;
     cfg.planner_description = roachlab::cli::PlannerOptions::describe(cfg.planner, cfg.mpc);

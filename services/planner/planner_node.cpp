@@ -6,11 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "roachlab/core/log.hpp"
 #include "roachlab/core/time.hpp"
+#include "roachlab/learning/ensemble.hpp"
 #include "roachlab/learning/model_io.hpp"
 #include "roachlab/planning/motion_model.hpp"
 #include "roachlab/planning/paths.hpp"
@@ -68,12 +70,13 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     if (config_.model_path.empty()) {
       throw std::invalid_argument("--mode mpc needs --model <file> (train one: docs/learning.md)");
     }
-    std::unique_ptr<learning::DynamicsModel> model;
+    std::optional<learning::Ensemble> ensemble;  // a model file is an ensemble of one
     try {
-      model = learning::load_model(config_.model_path);
+      ensemble.emplace(learning::load_ensemble(config_.model_path));
     } catch (const std::exception& e) {
       throw std::invalid_argument("cannot use model " + config_.model_path + ": " + e.what());
     }
+    const learning::DynamicsModel* model = &ensemble->front();
     if (model->layout().state_dim != state::kStateDim ||
         model->layout().action_dim != state::kActionDim) {
       throw std::invalid_argument("model " + config_.model_path + " predicts " +
@@ -84,10 +87,14 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
     conditioning_dim_ = model->conditioning_dim();
     planning::ControllerConfig cc;
     cc.mpc = config_.mpc;
-    cc.model = model.get();
+    cc.ensemble = &*ensemble;
+    cc.ensemble_mode = config_.ensemble_mode;
     controller_ = planning::make_controller(config_.planner, cc);
-    log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path, ": ",
-              config_.planner_description);
+    log::info("MPC with ", learning::to_string(model->kind()), " model ", config_.model_path,
+              ensemble->size() > 1 ? " (ensemble of " + std::to_string(ensemble->size()) + ", " +
+                                         planning::ensemble_mode_name(config_.ensemble_mode) + ")"
+                                   : std::string(),
+              ": ", config_.planner_description);
     warm_up();
   } else {
     planning::ControllerConfig cc;
@@ -294,6 +301,7 @@ void PlannerNode::publish_status(const planning::ControlOutput* out, bool active
     c.smoothness(static_cast<float>(out->cost_smoothness));
     c.terminal_lateral(static_cast<float>(out->cost_terminal_lateral));
     c.terminal_remaining(static_cast<float>(out->cost_terminal_remaining));
+    c.uncertainty(static_cast<float>(out->cost_uncertainty));
     s.predicted_cost(c);
     s.planning_time_s(static_cast<float>(out->planning_seconds));
     s.candidates(static_cast<std::uint32_t>(out->candidates));

@@ -51,6 +51,7 @@ struct PlannerConfig {
   double max_features_age_s = 0.3;
   planning::ArenaBounds arena{};
   planning::MpcSettings mpc{};
+  planning::EnsembleMode ensemble_mode = planning::EnsembleMode::kMean;  // an ensemble model
   planning::DifferentialDriveSettings diff{};
   planning::ExploreSettings explore{};
   // MotorCommand's EXCLUSIVE ownership strength: the gateway takes the strongest live writer's

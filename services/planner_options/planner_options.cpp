@@ -102,6 +102,18 @@ void PlannerOptions::add_to(CLI::App& app) {
         d.critics.w_terminal_remaining = s.critics.w_terminal_remaining;
       })
       ->check(roachlab::cli_checks::Range(0.0, 1e6));
+  opt("--w-uncertainty", given_.critics.w_uncertainty,
+      "Uncertainty critic weight per m of summed ensemble spread (needs an ensemble model and "
+      "--ensemble-mode mean)",
+      [](MpcSettings& d, const MpcSettings& s) {
+        d.critics.w_uncertainty = s.critics.w_uncertainty;
+      })
+      ->check(roachlab::cli_checks::Range(0.0, 1e6));
+  app.add_option("--ensemble-mode", ensemble_mode_,
+                 "How an ensemble model plans: mean (every member, the mean, spread for "
+                 "--w-uncertainty) or per-candidate (one member per candidate, one model's cost)")
+      ->check(CLI::IsMember({"mean", "per-candidate"}))
+      ->capture_default_str();
   opt("--correction-gain", given_.correction.gain,
       "Online pose-bias correction of the model: filter gain per step in [0, 1], 0 off "
       "(docs/planner.md, \"Pose-bias correction\")",
@@ -129,6 +141,7 @@ planning::ControllerConfig PlannerOptions::config() const {
     if (c.mpc.cem.elites > c.mpc.samples)
       c.mpc.cem.elites = c.mpc.samples;
   }
+  c.ensemble_mode = planning::ensemble_mode_from_name(ensemble_mode_);
   c.mpc.left = c.mpc.right = {min_rate_, max_rate_};
   c.diff.left = c.diff.right = c.mpc.left;
   c.explore.left = c.explore.right = c.mpc.left;
@@ -151,6 +164,8 @@ std::string PlannerOptions::describe(const std::string& planner, const planning:
     o << ", smooth " << s.critics.w_smooth;
   if (s.critics.w_terminal_lateral > 0 || s.critics.w_terminal_remaining > 0)
     o << ", terminal " << s.critics.w_terminal_lateral << " / " << s.critics.w_terminal_remaining;
+  if (s.critics.w_uncertainty > 0)
+    o << ", uncertainty " << s.critics.w_uncertainty;
   if (s.correction.enabled())
     o << ", pose correction " << s.correction.gain;
   o << ", rates " << s.left.min << "-" << s.left.max << " rev/s)";

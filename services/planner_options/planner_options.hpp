@@ -33,6 +33,7 @@ class PlannerOptions {
   std::string planner_ = planning::kDefaultPlanner;
   planning::MpcSettings given_{};  // the flags' values; only those given are applied
   std::string space_;
+  std::string ensemble_mode_ = "mean";
   double min_rate_ = 2.0, max_rate_ = 9.0;
   std::vector<std::pair<CLI::Option*, Copy>> overrides_;
 };

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -23,6 +24,7 @@
 #include "roachlab/data/lab_photos.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
+#include "roachlab/learning/ensemble.hpp"
 #include "roachlab/learning/frame.hpp"
 #include "roachlab/learning/model.hpp"
 #include "roachlab/learning/model_io.hpp"
@@ -403,12 +405,23 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     cmd->add_option("--terrain", *terrain,
                     "Train on the rollouts of this terrain only (a name of the data set's "
                     "terrains, e.g. carpet)");
+    auto members = std::make_shared<int>(1);
+    cmd->add_option("--members", *members,
+                    "Train an ensemble of this many members (own initialisation, data order and "
+                    "bootstrap resample each), saved as one ensemble file; 1: a single model")
+        ->check(roachlab::cli_checks::Range(1, learning::kMaxMembers))
+        ->capture_default_str();
+    auto no_bootstrap = std::make_shared<bool>(false);
+    cmd->add_flag("--no-bootstrap", *no_bootstrap,
+                  "Ensemble members train on all training rollouts (no bootstrap resample)");
     auto weights = std::make_shared<std::string>();
     cmd->add_option("--output-weights", *weights,
                     "Loss weight per output, NAME=W,...: a state name, 'planar' (x, y, vx, vy, "
                     "cos_yaw, sin_yaw, wz) or 'rest'; unnamed outputs weigh 1 (docs/learning.md)");
     verbs.push_back(
-        {cmd, [data_dirs, kind, out, ts, noise, weights, frame, terrain] {
+        {cmd, [data_dirs, kind, out, ts, noise, weights, frame, terrain, members, no_bootstrap] {
+           if (*no_bootstrap && *members < 2)
+             throw std::invalid_argument("--no-bootstrap is for ensembles (--members 2 or more)");
            ts->output_weights = data::parse_output_weights(*weights);
            if ((ts->patience > 0 || ts->keep_best_epoch) && !(ts->validation_fraction > 0.0))
              throw std::invalid_argument(
@@ -437,15 +450,20 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              }
            }
            const data::ModelKindEntry& entry = data::model_kind(*kind);
-           std::unique_ptr<learning::DynamicsModel> model;
+           std::vector<std::unique_ptr<learning::DynamicsModel>> made;
            try {
-             model = entry.create(ds.info, learning::PlainModelSettings{}.seed,
-                                  data::frame_from_name(*frame));
+             // Member m is initialised with seed + m; member 0 is the single model.
+             for (int m = 0; m < *members; ++m)
+               made.push_back(entry.create(
+                   ds.info, learning::PlainModelSettings{}.seed + static_cast<std::uint64_t>(m),
+                   data::frame_from_name(*frame)));
              if (entry.conditioning == data::Conditioning::kOneHot)
                data::check_terrain_labels(ds);
            } catch (const std::invalid_argument& e) {
              throw std::invalid_argument("--model " + *kind + ": " + e.what());
            }
+           learning::Ensemble ensemble(std::move(made));
+           const learning::DynamicsModel* model = &ensemble.front();
            const auto td = data::to_training_data(ds, entry.conditioning);
            ts->input_noise = *noise;
            ts->on_epoch = [total = ts->epochs](const learning::EpochReport& e) {
@@ -453,8 +471,31 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                          e.train_loss, loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
              std::fflush(stdout);
            };
-           const auto result = learning::train(*model, td, *ts);
-           model->save(*out);
+           if (*members > 1) {
+             ts->on_epoch = [epochs = ts->epochs](const learning::EpochReport& e) {
+               if (e.epoch == 1 || e.epoch == epochs || e.epoch % 10 == 0)
+                 std::printf("member %d epoch %3d/%d  train %.5f  validation %s  (%.1f s)\n",
+                             e.member, e.epoch, epochs, e.train_loss,
+                             loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
+               std::fflush(stdout);
+             };
+             const auto r = learning::train_ensemble(ensemble, td, *ts, !*no_bootstrap);
+             learning::save_ensemble(ensemble, *out);
+             for (std::size_t m = 0; m < r.members.size(); ++m)
+               std::printf("member %zu: %zu epochs%s, validation %s\n", m,
+                           r.members[m].history.size(),
+                           r.members[m].stopped_early ? " (stopped early)" : "",
+                           loss_text(r.members[m].final_validation_loss()).c_str());
+             std::printf(
+                 "%s ensemble of %d (%s frame, %d-step loss, %s), %zu validation rollouts, %.1f s "
+                 "-> %s\n",
+                 kind->c_str(), *members, learning::to_string(model->layout().frame),
+                 ts->rollout_steps, *no_bootstrap ? "no bootstrap" : "bootstrapped",
+                 r.validation_rollouts.size(), r.seconds, out->c_str());
+             return 0;
+           }
+           const auto result = learning::train(ensemble.member(0), td, *ts);
+           learning::save_ensemble(ensemble, *out);
            std::string how = std::to_string(result.history.size()) + " epochs";
            if (result.stopped_early)
              how += " (stopped early)";
@@ -498,7 +539,8 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            if (!json->empty())
              check_writable(*json);
            const auto ds = data::load_dataset(*data_dir);
-           const auto model = learning::load_model(*model_file);
+           const learning::Ensemble ensemble = learning::load_ensemble(*model_file);
+           const learning::DynamicsModel* model = &ensemble.front();
            const auto cond = data::conditioning_of(*model);
            if (cond == data::Conditioning::kOneHot)
              data::check_terrain_labels(ds);
@@ -513,7 +555,8 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                  data::evaluate("no change", data::no_change_predictor(), ds, c, ids, es));
              evs.push_back(data::evaluate("constant velocity", data::constant_velocity_predictor(),
                                           ds, c, ids, es));
-             evs.push_back(data::evaluate(name, data::model_predictor(*model), ds, c, ids, es));
+             evs.push_back(
+                 data::evaluate(name, data::ensemble_predictor(ensemble), ds, c, ids, es));
              return evs;
            };
            std::vector<data::EvaluationGroup> groups;
@@ -528,9 +571,12 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                  groups.push_back({ds.info.terrain_names[label], evaluate_on(ids)});
              }
            }
-           std::printf("model %s (%s, %s frame) on %s\n", name.c_str(),
+           const std::string members =
+               ensemble.size() > 1 ? ", ensemble of " + std::to_string(ensemble.size()) : "";
+           std::printf("model %s (%s, %s frame%s) on %s\n", name.c_str(),
                        learning::to_string(model->kind()),
-                       learning::to_string(model->layout().frame), data_dir->c_str());
+                       learning::to_string(model->layout().frame), members.c_str(),
+                       data_dir->c_str());
            for (const auto& g : groups) {
              for (int k : *ks) {
                if (groups.size() > 1)
@@ -612,18 +658,23 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              throw std::invalid_argument("follow needs a path-following controller (" +
                                          std::string("rs, cem, mppi or diff), not '") + name + "'");
            const auto kind = *planning::path_kind_from_name(o->path);
-           std::unique_ptr<learning::DynamicsModel> model;
+           std::optional<learning::Ensemble> ensemble;  // a model file: an ensemble of one
            planning::ControllerConfig cc = o->planner.config();
            if (planning::controller_entry(name).needs_model) {
              if (o->model.empty())
                throw std::invalid_argument("--planner " + name + " needs --model <file>");
-             model = learning::load_model(o->model);
-             if (model->conditioning_dim() != 0) {
+             ensemble.emplace(learning::load_ensemble(o->model));
+             if (ensemble->front().conditioning_dim() != 0) {
                throw std::invalid_argument(
                    "follow runs plain models (conditioned ones: the planner service)");
              }
-             cc.model = model.get();
-             std::printf("%s\n", PlannerOptions::describe(name, cc.mpc).c_str());
+             cc.ensemble = &*ensemble;
+             std::printf("%s%s\n", PlannerOptions::describe(name, cc.mpc).c_str(),
+                         ensemble->size() > 1
+                             ? (", ensemble of " + std::to_string(ensemble->size()) + " (" +
+                                planning::ensemble_mode_name(cc.ensemble_mode) + ")")
+                                   .c_str()
+                             : "");
            }
            std::vector<planning::Point2> custom;
            if (!o->waypoints.empty())

@@ -19,6 +19,10 @@
 #                   classify: a photo with it, nearest centroid and 1-NN with distances
 #   follow          the MPC with a model trained on collected data and the differential drive
 #                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
+#   ensembles       train --members 3 writes an ensemble file; evaluate-model and follow (mean with
+#                   the uncertainty critic, per-candidate) take it; the uncertainty critic without
+#                   an ensemble, --no-bootstrap without --members, too many members and a
+#                   truncated ensemble file are clear errors
 #   record          refuses a folder that already holds a data set unless --append (exit 2),
 #                   before touching DDS
 #   experiments     an unknown --only exits 2 (its main path is experiments.smoke_suite)
@@ -199,6 +203,38 @@ else
   fail "follow --plot wrote no PNG"
 fi
 expect_error 2 "needs --model" follow --planner mppi
+
+# ---- ensembles (issue 17): train --members writes one ensemble file; evaluate-model and follow
+# take it (the mean; per-candidate; mean with the uncertainty critic)
+"$roachlab" train --data sim --out ens.model --epochs 2 --members 3 >ens.txt
+if grep -q "ensemble of 3 (world frame, 1-step loss, bootstrapped)" ens.txt &&
+  [ "$(head -c 8 ens.model)" = RLENSMBL ] && [ "$(grep -c '^member [0-9]:' ens.txt)" -eq 3 ]; then
+  pass "train --members 3: $(tail -n 1 ens.txt | cut -c1-90)"
+else
+  fail "train --members 3: $(tail -n 3 ens.txt)"
+fi
+"$roachlab" evaluate-model --data sim --model ens.model --k 5 >ens_eval.txt
+grep -q "ensemble of 3" ens_eval.txt && grep -q "^| ens |" ens_eval.txt &&
+  pass "evaluate-model reads an ensemble: $(head -n 1 ens_eval.txt)" ||
+  fail "evaluate-model on an ensemble: $(head -n 4 ens_eval.txt)"
+for mode in mean per-candidate; do
+  extra=()
+  [ "$mode" = mean ] && extra=(--w-uncertainty 5)
+  "$roachlab" follow --planner rs --model ens.model --path straight --max-steps 40 --samples 50 \
+    --ensemble-mode "$mode" "${extra[@]}" >ens_follow.txt
+  cost=$(sed -n 's/.*: cost \([-0-9.e+]*\) +\/-.*/\1/p' ens_follow.txt)
+  if [ -n "$cost" ] && grep -q "ensemble of 3 ($mode)" ens_follow.txt; then
+    pass "follow with an ensemble, $mode ${extra[*]}: cost $cost"
+  else
+    fail "follow with an ensemble, $mode: $(head -n 2 ens_follow.txt; tail -n 1 ens_follow.txt)"
+  fi
+done
+expect_error 2 "needs a model that measures its spread" follow --planner rs --model sim.model \
+  --w-uncertainty 1 --max-steps 5
+expect_error 2 "is for ensembles" train --data sim --out x.model --no-bootstrap
+expect_error 2 "members" train --data sim --out x.model --members 65
+head -c 3000 ens.model >ens_trunc.model
+expect_error 1 "truncated" evaluate-model --data sim --model ens_trunc.model
 
 # ---- record, experiments
 expect_error 2 "already holds a data set: --append" record --out sim --rollouts 1

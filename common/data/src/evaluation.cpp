@@ -46,6 +46,27 @@ StepPredictor model_predictor(const learning::DynamicsModel& model, int threads)
   };
 }
 
+StepPredictor mean_predictor(std::vector<StepPredictor> members) {
+  if (members.empty())
+    throw std::invalid_argument("mean_predictor: no members");
+  if (members.size() == 1)
+    return std::move(members.front());
+  return [members = std::move(members)](const Matrix& s, const Matrix& a, const Matrix& c) {
+    Matrix sum = members.front()(s, a, c);
+    for (std::size_t m = 1; m < members.size(); ++m)
+      sum += members[m](s, a, c);
+    sum /= static_cast<float>(members.size());
+    return sum;
+  };
+}
+
+StepPredictor ensemble_predictor(const learning::Ensemble& ensemble, int threads) {
+  std::vector<StepPredictor> members;
+  for (int m = 0; m < ensemble.size(); ++m)
+    members.push_back(model_predictor(ensemble.member(m), threads));
+  return mean_predictor(std::move(members));
+}
+
 StepPredictor no_change_predictor() {
   return [](const Matrix& s, const Matrix&, const Matrix&) -> Matrix {
     return Matrix::Zero(s.rows(), s.cols());

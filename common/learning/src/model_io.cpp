@@ -354,17 +354,47 @@ std::vector<std::uint8_t> read_model_file(const std::filesystem::path& path) {
   return bytes;
 }
 
+void write_model_file(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+  // A temporary beside the target, then a rename: a crash or a full disk never leaves a half
+  // written model where a good one was. A target that exists and is not a regular file
+  // (/dev/null, a FIFO) is written in place: renaming over it would replace the device.
+  std::error_code type_ec;
+  const auto type = std::filesystem::status(path, type_ec).type();
+  const bool in_place =
+      type != std::filesystem::file_type::not_found && type != std::filesystem::file_type::regular;
+  std::filesystem::path tmp = path;
+  if (!in_place)
+    tmp += ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      throw ModelFormatError(Reason::kIo, "cannot open " + tmp.string() + " for writing");
+    }
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+    f.flush();
+    if (!f) {
+      f.close();
+      std::error_code ignored;
+      if (!in_place)
+        std::filesystem::remove(tmp, ignored);
+      throw ModelFormatError(Reason::kIo, "error writing " + tmp.string());
+    }
+  }
+  if (in_place)
+    return;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw ModelFormatError(Reason::kIo, "cannot rename " + tmp.string() + " to " + path.string() +
+                                            ": " + ec.message());
+  }
+}
+
 void save_model(const DynamicsModel& model, const std::filesystem::path& path) {
-  const auto bytes = model_to_bytes(model);
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) {
-    throw ModelFormatError(Reason::kIo, "cannot open " + path.string() + " for writing");
-  }
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  f.flush();
-  if (!f) {
-    throw ModelFormatError(Reason::kIo, "error writing " + path.string());
-  }
+  write_model_file(path, model_to_bytes(model));
 }
 
 std::unique_ptr<DynamicsModel> load_model(const std::filesystem::path& path) {

@@ -353,6 +353,35 @@ RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, doub
   return split;
 }
 
+RolloutSplit split_by_ids(const std::vector<std::int64_t>& rollout_ids,
+                          std::vector<std::int64_t> held_out) {
+  std::sort(held_out.begin(), held_out.end());
+  held_out.erase(std::unique(held_out.begin(), held_out.end()), held_out.end());
+  std::vector<std::int64_t> distinct(rollout_ids);
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  for (std::int64_t id : held_out)
+    if (!std::binary_search(distinct.begin(), distinct.end(), id))
+      throw std::invalid_argument("validation rollout " + std::to_string(id) +
+                                  " is not in the training data");
+  if (!held_out.empty() && held_out.size() >= distinct.size())
+    throw std::invalid_argument("every rollout is held out for validation: nothing to train on");
+  RolloutSplit split;
+  split.validation_rollouts = held_out;
+  for (std::size_t i = 0; i < rollout_ids.size(); ++i) {
+    const bool held = std::binary_search(held_out.begin(), held_out.end(), rollout_ids[i]);
+    (held ? split.validation : split.train).push_back(static_cast<Eigen::Index>(i));
+  }
+  return split;
+}
+
+RolloutSplit training_split(const std::vector<std::int64_t>& rollout_ids,
+                            const TrainSettings& settings) {
+  if (!settings.validation_rollouts.empty())
+    return split_by_ids(rollout_ids, settings.validation_rollouts);
+  return split_by_rollout(rollout_ids, settings.validation_fraction, settings.seed);
+}
+
 std::vector<Eigen::Index> epoch_order(std::uint64_t seed, int epoch, Eigen::Index n) {
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i)
@@ -483,14 +512,15 @@ TrainResult train(DynamicsModel& model, const TrainingData& data, const TrainSet
     throw std::invalid_argument("TrainSettings: rollout_steps must be in [1, 50]");
   if (s.patience < 0)
     throw std::invalid_argument("TrainSettings: patience must be >= 0");
-  if ((s.patience > 0 || s.keep_best_epoch) && !(s.validation_fraction > 0.0))
+  if ((s.patience > 0 || s.keep_best_epoch) && !(s.validation_fraction > 0.0) &&
+      s.validation_rollouts.empty())
     throw std::invalid_argument(
         "TrainSettings: early stopping and keep_best_epoch need a validation split "
-        "(validation_fraction > 0)");
+        "(validation_fraction > 0 or validation_rollouts)");
   const int k = s.rollout_steps;
   if (k > 1)
     check_steps(data);
-  const RolloutSplit split = split_by_rollout(data.rollout_ids, s.validation_fraction, s.seed);
+  const RolloutSplit split = training_split(data.rollout_ids, s);
   if (split.train.empty())
     throw std::invalid_argument("train data: no training samples");
 

@@ -68,6 +68,7 @@ void RolloutPoints::resize(Eigen::Index n, Eigen::Index horizon) {
   y.resize(n, horizon);
   cos_yaw.resize(n, horizon);
   sin_yaw.resize(n, horizon);
+  spread.setZero(n, horizon);
 }
 
 void CandidateCosts::resize(Eigen::Index n) {
@@ -78,6 +79,7 @@ void CandidateCosts::resize(Eigen::Index n) {
   smoothness.setZero(n);
   terminal_lateral.setZero(n);
   terminal_remaining.setZero(n);
+  uncertainty.setZero(n);
   segment.resize(n);
 }
 

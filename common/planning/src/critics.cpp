@@ -74,6 +74,23 @@ class TerminalCritic final : public Critic {
   double wl_, wr_;
 };
 
+class UncertaintyCritic final : public Critic {
+ public:
+  explicit UncertaintyCritic(double w) : w_(w) {}
+  const char* name() const override { return "uncertainty"; }
+  void score(const CriticInput& in, CandidateCosts& c) const override {
+    const RolloutPoints& p = *in.points;
+    for (Eigen::Index i = 0; i < p.candidates(); ++i) {
+      const double sum = static_cast<double>(p.spread.row(i).sum());
+      c.uncertainty[i] = sum;
+      c.total[i] += w_ * sum;
+    }
+  }
+
+ private:
+  double w_;
+};
+
 }  // namespace
 
 void validate(const CriticSettings& s) {
@@ -81,6 +98,7 @@ void validate(const CriticSettings& s) {
   check_weight(s.w_smooth, "w_smooth");
   check_weight(s.w_terminal_lateral, "w_terminal_lateral");
   check_weight(s.w_terminal_remaining, "w_terminal_remaining");
+  check_weight(s.w_uncertainty, "w_uncertainty");
 }
 
 CriticSet::CriticSet(const CriticSettings& settings) : settings_(settings) {
@@ -91,6 +109,8 @@ CriticSet::CriticSet(const CriticSettings& settings) : settings_(settings) {
   if (settings_.w_terminal_lateral > 0.0 || settings_.w_terminal_remaining > 0.0)
     critics_.push_back(std::make_unique<TerminalCritic>(settings_.w_terminal_lateral,
                                                         settings_.w_terminal_remaining));
+  if (settings_.w_uncertainty > 0.0)
+    critics_.push_back(std::make_unique<UncertaintyCritic>(settings_.w_uncertainty));
 }
 
 void CriticSet::score(const CriticInput& in, CandidateCosts& costs) const {

@@ -1,7 +1,11 @@
 #include "roachlab/planning/motion_model.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "roachlab/state/state.hpp"
 
 namespace roachlab::planning {
 
@@ -15,6 +19,10 @@ double dense_flops(const learning::LayerList& layers, std::size_t first, std::si
 }
 
 }  // namespace
+
+const Eigen::VectorXf& MotionModel::spread() const {
+  throw std::logic_error("motion model: this model measures no spread (has_spread() is false)");
+}
 
 LearnedMotionModel::LearnedMotionModel(const learning::DynamicsModel& model,
                                        LearnedModelOptions options)
@@ -99,6 +107,104 @@ double LearnedMotionModel::flops_per_column() const {
                        static_cast<double>(L[conditioned_->conditioning_out_layer()].weight.rows());
   return dense_flops(L, conditioned_->state_layer(), conditioned_->state_layer()) + outer +
          dense_flops(L, conditioned_->fused_layer(), conditioned_->output_layer());
+}
+
+EnsembleMode ensemble_mode_from_name(const std::string& name) {
+  if (name == "mean")
+    return EnsembleMode::kMean;
+  if (name == "per-candidate")
+    return EnsembleMode::kPerCandidate;
+  throw std::invalid_argument("unknown ensemble mode '" + name + "' (mean, per-candidate)");
+}
+
+const char* ensemble_mode_name(EnsembleMode mode) {
+  return mode == EnsembleMode::kMean ? "mean" : "per-candidate";
+}
+
+EnsembleMotionModel::EnsembleMotionModel(const learning::Ensemble& ensemble, EnsembleMode mode,
+                                         LearnedModelOptions options)
+    : mode_(mode) {
+  if (ensemble.size() < 2)
+    throw std::invalid_argument(
+        "ensemble motion model: needs at least 2 members (a single model is a "
+        "LearnedMotionModel)");
+  for (int m = 0; m < ensemble.size(); ++m)
+    members_.push_back(std::make_unique<LearnedMotionModel>(ensemble.member(m), options));
+  dx_.setZero(ensemble.size(), 1);
+  dy_.setZero(ensemble.size(), 1);
+  spread_.setZero(1);
+  scratch_.setZero(members_.front()->state_dim(), 1);
+}
+
+int EnsembleMotionModel::member_of_column(Eigen::Index column, Eigen::Index cols, int members) {
+  const Eigen::Index w = (cols + members - 1) / members;
+  const Eigen::Index blocks = (cols + w - 1) / w;
+  return column >= cols - w ? static_cast<int>(blocks - 1) : static_cast<int>(column / w);
+}
+
+void EnsembleMotionModel::reserve(Eigen::Index max_cols) {
+  const Eigen::Index cols = std::max<Eigen::Index>(max_cols, 1);
+  const auto k = static_cast<Eigen::Index>(members_.size());
+  for (auto& m : members_)
+    m->reserve(mode_ == EnsembleMode::kMean ? cols : (cols + k - 1) / k);
+  scratch_.setZero(members_.front()->state_dim(), cols);
+  dx_.setZero(k, cols);
+  dy_.setZero(k, cols);
+  spread_.setZero(cols);
+}
+
+void EnsembleMotionModel::begin_step(const ConstMatrixRef& conditioning) {
+  for (auto& m : members_)
+    m->begin_step(conditioning);
+}
+
+void EnsembleMotionModel::predict_mean(const ConstMatrixRef& state, const ConstMatrixRef& action,
+                                       MatrixRef delta) {
+  const Eigen::Index n = state.cols();
+  if (n > scratch_.cols())
+    reserve(n);  // only for callers that did not reserve (tests); the engine always does
+  const auto k = static_cast<Eigen::Index>(members_.size());
+  auto one = scratch_.leftCols(n);
+  for (Eigen::Index m = 0; m < k; ++m) {
+    members_[static_cast<std::size_t>(m)]->predict(state, action, one);
+    if (m == 0)
+      delta = one;
+    else
+      delta += one;
+    dx_.row(m).head(n) = one.row(state::kX);
+    dy_.row(m).head(n) = one.row(state::kY);
+  }
+  delta /= static_cast<float>(k);
+  const float inv_k = 1.0F / static_cast<float>(k);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const float mx = delta(state::kX, j), my = delta(state::kY, j);
+    const float v =
+        ((dx_.col(j).head(k).array() - mx).square() + (dy_.col(j).head(k).array() - my).square())
+            .sum() *
+        inv_k;
+    spread_(j) = std::sqrt(v);
+  }
+}
+
+void EnsembleMotionModel::predict(const ConstMatrixRef& state, const ConstMatrixRef& action,
+                                  MatrixRef delta) {
+  const Eigen::Index cols = state.cols();
+  if (mode_ == EnsembleMode::kMean || cols <= 1) {
+    predict_mean(state, action, delta);
+    return;
+  }
+  const auto k = static_cast<Eigen::Index>(members_.size());
+  const Eigen::Index w = (cols + k - 1) / k;
+  for (Eigen::Index b = 0; b * w < cols; ++b) {
+    const Eigen::Index c0 = std::min(b * w, cols - w);  // the last block overlaps
+    members_[static_cast<std::size_t>(b)]->predict(
+        state.middleCols(c0, w), action.middleCols(c0, w), delta.middleCols(c0, w));
+  }
+}
+
+double EnsembleMotionModel::flops_per_column() const {
+  const double one = members_.front()->flops_per_column();
+  return mode_ == EnsembleMode::kMean ? one * static_cast<double>(members_.size()) : one;
 }
 
 }  // namespace roachlab::planning

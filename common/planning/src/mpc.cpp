@@ -51,6 +51,7 @@ void copy_costs(const CandidateCosts& from, Eigen::Index i, ControlOutput& out) 
   out.cost_smoothness = from.smoothness[i];
   out.cost_terminal_lateral = from.terminal_lateral[i];
   out.cost_terminal_remaining = from.terminal_remaining[i];
+  out.cost_uncertainty = from.uncertainty[i];
   out.predicted_segment = from.segment[i];
 }
 
@@ -89,6 +90,10 @@ SamplingMpc::SamplingMpc(std::unique_ptr<MotionModel> model, std::unique_ptr<Sam
       critics_(settings_.critics) {
   if (!sampler_)
     throw std::invalid_argument("mpc: null sampler");
+  if (settings_.critics.w_uncertainty > 0.0 && !engine_.model().has_spread())
+    throw std::invalid_argument(
+        "mpc: the uncertainty critic (w_uncertainty > 0) needs a model that measures its spread: "
+        "an ensemble of two or more members in mean mode");
   const auto H = static_cast<std::size_t>(settings_.free_actions());
   actions_.assign(H, Matrix(2, settings_.samples));
   costs_.resize(settings_.samples);

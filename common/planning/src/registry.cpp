@@ -7,6 +7,11 @@ namespace roachlab::planning {
 namespace {
 
 std::unique_ptr<MotionModel> motion_model(const ControllerConfig& c, const char* name) {
+  if (c.ensemble != nullptr) {
+    if (c.ensemble->size() == 1)
+      return std::make_unique<LearnedMotionModel>(c.ensemble->front(), c.model_options);
+    return std::make_unique<EnsembleMotionModel>(*c.ensemble, c.ensemble_mode, c.model_options);
+  }
   if (c.model == nullptr)
     throw std::invalid_argument(std::string("controller '") + name +
                                 "' needs a dynamics model (train one: docs/learning.md)");

@@ -44,6 +44,7 @@ void RolloutEngine::begin_step(const state::State& s, const state::Action& execu
   one_action_(0, 0) = static_cast<float>(executing[0]);
   one_action_(1, 0) = static_cast<float>(executing[1]);
   model_->predict(start_, one_action_, one_delta_);
+  in_flight_spread_ = model_->has_spread() ? model_->spread()(0) : 0.0F;
   start_ += one_delta_;
 }
 
@@ -74,16 +75,22 @@ void RolloutEngine::roll_chunk(const ActionSet& actions, Eigen::Index c0, Eigen:
     points_.cos_yaw.col(col).segment(c0, cols) = s.row(state::kCosYaw).transpose();
     points_.sin_yaw.col(col).segment(c0, cols) = s.row(state::kSinYaw).transpose();
   };
+  const bool spread = model_->has_spread();
   int col = 0;
   a.colwise() = start_.col(0);
-  if (shape_.in_flight)
+  if (shape_.in_flight) {
+    if (spread)
+      points_.spread.col(col).segment(c0, cols).setConstant(in_flight_spread_);
     record(a, col++);
+  }
   // Ping-pong: step h reads `a` and writes `b` when h is even, the other way round when odd.
   for (int h = 0; h < shape_.horizon; ++h) {
     auto& from = (h % 2 == 0) ? a : b;
     auto& to = (h % 2 == 0) ? b : a;
     model_->predict(from, actions[static_cast<std::size_t>(h)].middleCols(c0, cols), delta);
     to = from + delta;
+    if (spread)
+      points_.spread.col(col).segment(c0, cols) = model_->spread().head(cols);
     record(to, col++);
   }
 }
@@ -97,10 +104,13 @@ void RolloutEngine::roll_out_one(const std::vector<state::Action>& sequence) {
     single_.cos_yaw(0, col) = s(state::kCosYaw, 0);
     single_.sin_yaw(0, col) = s(state::kSinYaw, 0);
   };
+  const bool spread = model_->has_spread();
   int col = 0;
   one_a_ = start_;
-  if (shape_.in_flight)
+  if (shape_.in_flight) {
+    single_.spread(0, col) = spread ? in_flight_spread_ : 0.0F;
     record(one_a_, col++);
+  }
   for (int h = 0; h < shape_.horizon; ++h) {
     Matrix& from = (h % 2 == 0) ? one_a_ : one_b_;
     Matrix& to = (h % 2 == 0) ? one_b_ : one_a_;
@@ -108,6 +118,7 @@ void RolloutEngine::roll_out_one(const std::vector<state::Action>& sequence) {
     one_action_(1, 0) = static_cast<float>(sequence[static_cast<std::size_t>(h)][1]);
     model_->predict(from, one_action_, one_delta_);
     to = from + one_delta_;
+    single_.spread(0, col) = spread ? model_->spread()(0) : 0.0F;
     record(to, col++);
   }
 }

@@ -287,14 +287,7 @@ int main(int argc, char** argv) {
               r.diverged ? " (diverged: best epoch kept)" : "");
         predictors.push_back(data::model_predictor(*members.back(), o.threads));
       }
-      const data::StepPredictor mean_of = [&predictors](const learning::Matrix& st,
-                                                        const learning::Matrix& a,
-                                                        const learning::Matrix& c) {
-        learning::Matrix sum = predictors[0](st, a, c);
-        for (std::size_t m = 1; m < predictors.size(); ++m)
-          sum += predictors[m](st, a, c);
-        return learning::Matrix(sum / static_cast<float>(predictors.size()));
-      };
+      const data::StepPredictor mean_of = data::mean_predictor(predictors);
       Figures f = figures_of(data::evaluate(v.name, mean_of, ds, none, split.test));
       f.seconds = since(t0);
       f.epochs_run = static_cast<int>(r.history.size());

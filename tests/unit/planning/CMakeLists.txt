@@ -24,3 +24,5 @@ roachlab_add_gtest(planning_closed_loop_test SOURCES closed_loop_test.cpp LIBS $
 roachlab_add_gtest(planning_topic_inputs_test SOURCES topic_inputs_test.cpp
                    LIBS ${planning_test_libs} roachlab_topic_inputs roachlab_radio
                    LABELS unit TIMEOUT 60)
+roachlab_add_gtest(planning_ensemble_test SOURCES ensemble_test.cpp LIBS ${planning_test_libs}
+                   LABELS unit)

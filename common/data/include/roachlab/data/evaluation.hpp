@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "roachlab/data/dataset.hpp"
+#include "roachlab/learning/ensemble.hpp"
 #include "roachlab/learning/model.hpp"
 
 namespace roachlab::data {
@@ -44,6 +45,11 @@ using StepPredictor =
 // columns); keeps a reference to `model` (it must outlive the predictor). Plain models ignore the
 // conditioning. Not thread-safe (one workspace per predictor).
 StepPredictor model_predictor(const learning::DynamicsModel& model, int threads = 1);
+// The mean of the members' predictions (an ensemble); throws std::invalid_argument for none.
+StepPredictor mean_predictor(std::vector<StepPredictor> members);
+// mean_predictor of model_predictor(member) for every member of `ensemble` (which must outlive
+// the predictor); an ensemble of one is that model's predictor.
+StepPredictor ensemble_predictor(const learning::Ensemble& ensemble, int threads = 1);
 // Baseline: s(t+1) = s(t).
 StepPredictor no_change_predictor();
 // Baseline: constant-velocity extrapolation, position += v * dt (dt = the control period; the

@@ -69,6 +69,10 @@ std::unique_ptr<DynamicsModel> model_from_bytes(const std::vector<std::uint8_t>&
 void save_model(const DynamicsModel& model, const std::filesystem::path& path);
 std::unique_ptr<DynamicsModel> load_model(const std::filesystem::path& path);
 
+// Writes `bytes` to a temporary beside `path`, then renames it over `path`; throws
+// ModelFormatError(kIo) naming the path.
+void write_model_file(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes);
+
 // Whole file as bytes; throws ModelFormatError(kIo) naming the path.
 std::vector<std::uint8_t> read_model_file(const std::filesystem::path& path);
 

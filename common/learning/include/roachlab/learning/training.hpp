@@ -31,6 +31,7 @@ struct EpochReport {
   double train_loss = 0.0;  // mean of this epoch's mini-batch losses, weighted by size
   double validation_loss = std::numeric_limits<double>::quiet_NaN();  // NaN without validation
   double elapsed_seconds = 0.0;                                       // since train() started
+  int member = 0;  // the ensemble member being trained (train_ensemble); 0 for a single model
 };
 
 struct TrainSettings {
@@ -47,6 +48,9 @@ struct TrainSettings {
   bool input_noise = false;
   float noise_to_signal = 0.01f;
   double validation_fraction = 0.1;  // of the rollouts (rounded, at least 1 if > 0)
+  // Explicit held-out rollouts (ids in the data); when non-empty they replace the seeded split by
+  // validation_fraction (an ensemble's members share one split this way).
+  std::vector<std::int64_t> validation_rollouts;
   int threads = 2;                   // threads splitting each batch's columns (1: bit-exact)
   bool fit_normalization = true;     // fit normalisers on the training split, else keep model's
   // Per-output loss weights (empty: all 1; else output_dim values, each finite and > 0). The
@@ -65,7 +69,7 @@ struct TrainSettings {
   // one-step epoch costs). Needs TrainingData::steps; the validation loss is the same k-step
   // loss over the held-out chains.
   int rollout_steps = 1;
-  // Early stopping on the validation loss (needs validation_fraction > 0): stop after `patience`
+  // Early stopping on the validation loss (needs a validation split): stop after `patience`
   // epochs in a row without a lower validation loss (0: run every epoch), and with
   // keep_best_epoch restore the layers of the epoch with the lowest one.
   int patience = 0;
@@ -106,6 +110,16 @@ struct RolloutSplit {
 // at least 2 rollouts; never all of them), chosen by a seeded shuffle of the distinct ids.
 RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, double fraction,
                               std::uint64_t seed);
+
+// The split with exactly these held-out rollout ids. Throws std::invalid_argument for an id that
+// is not in rollout_ids or when nothing is left to train on.
+RolloutSplit split_by_ids(const std::vector<std::int64_t>& rollout_ids,
+                          std::vector<std::int64_t> held_out);
+
+// train()'s split: split_by_ids(settings.validation_rollouts) when that is non-empty, else
+// split_by_rollout(validation_fraction, seed).
+RolloutSplit training_split(const std::vector<std::int64_t>& rollout_ids,
+                            const TrainSettings& settings);
 
 // The order (a permutation of 0..n-1) in which train() visits the training samples in
 // `epoch` (1-based); a pure function of (seed, epoch, n), so other tools can reproduce it.

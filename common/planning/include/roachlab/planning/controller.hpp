@@ -58,6 +58,7 @@ struct ControlOutput {
   double cost_smoothness = 0.0;          // unweighted critic values (critics.hpp; 0 when off)
   double cost_terminal_lateral = 0.0;    // [m]
   double cost_terminal_remaining = 0.0;  // [m]
+  double cost_uncertainty = 0.0;         // [m] summed ensemble spread (0: critic off)
   int predicted_segment = 0;             // segment after the last predicted point
   int candidates = 0;  // candidates rolled out over all iterations (fewer when the budget cut)
   int candidates_planned = 0;     // samples x the sampler's iterations: candidates without a cut

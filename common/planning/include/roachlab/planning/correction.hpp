@@ -83,6 +83,8 @@ class CorrectedMotionModel final : public MotionModel {
   void begin_step(const ConstMatrixRef& conditioning) override { inner_->begin_step(conditioning); }
   void predict(const ConstMatrixRef& state, const ConstMatrixRef& action, MatrixRef delta) override;
   double flops_per_column() const override { return inner_->flops_per_column(); }
+  bool has_spread() const override { return inner_->has_spread(); }
+  const Eigen::VectorXf& spread() const override { return inner_->spread(); }
 
  private:
   std::unique_ptr<MotionModel> inner_;

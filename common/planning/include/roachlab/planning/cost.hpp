@@ -44,6 +44,9 @@ bool switches_segment(const Path& path, int segment, double x, double y, SwitchR
 // yaw, which need not be unit length (atan2 of the predicted values).
 struct RolloutPoints {
   Eigen::MatrixXf x, y, cos_yaw, sin_yaw;
+  // The motion model's spread of the step that predicted each point [m] (MotionModel::spread();
+  // zero when the model measures none).
+  Eigen::MatrixXf spread;
   void resize(Eigen::Index n, Eigen::Index horizon);
   Eigen::Index candidates() const { return x.rows(); }
   Eigen::Index horizon() const { return x.cols(); }
@@ -58,6 +61,7 @@ struct CandidateCosts {
   Eigen::ArrayXd smoothness;          // sum of squared action changes [(rev/s)^2]
   Eigen::ArrayXd terminal_lateral;    // distance of the last point to its segment [m]
   Eigen::ArrayXd terminal_remaining;  // path length left after the last point [m]
+  Eigen::ArrayXd uncertainty;         // sum of the points' spread over the horizon [m]
   Eigen::ArrayXi segment;
   void resize(Eigen::Index n);
 };

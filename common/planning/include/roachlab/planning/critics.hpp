@@ -16,6 +16,10 @@
 //               point's projection clamped to its segment (no credit beyond the segment's end;
 //               with the candidate's own segment switching). A short horizon's cost then still
 //               sees where the candidate ends relative to the whole path.
+//   uncertainty w_uncertainty * sum_h spread(h) [m]: the ensemble members' disagreement on the
+//               position change of each predicted step (EnsembleMotionModel, mean mode), so the
+//               planner prefers actions the models agree on (mean + beta * spread). Needs a
+//               model that measures spread; SamplingMpc refuses the weight otherwise.
 // A term with weight 0 is not computed (its array stays 0).
 #pragma once
 
@@ -33,6 +37,7 @@ struct CriticSettings {
   double w_smooth = 0.0;              // per (rev/s)^2 of action change
   double w_terminal_lateral = 0.0;    // per m of final lateral offset
   double w_terminal_remaining = 0.0;  // per m of path left after the last point
+  double w_uncertainty = 0.0;         // per m of summed ensemble spread
 };
 
 // Throws std::invalid_argument for a negative or non-finite weight or lookahead.

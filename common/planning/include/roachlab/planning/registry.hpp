@@ -31,6 +31,10 @@ struct ControllerConfig {
   DifferentialDriveSettings diff{};
   ExploreSettings explore{};
   const learning::DynamicsModel* model = nullptr;  // rs, cem, mppi (copied by the controller)
+  // rs, cem, mppi: an ensemble instead of `model` (copied); one member plans as that model,
+  // more as an EnsembleMotionModel in ensemble_mode.
+  const learning::Ensemble* ensemble = nullptr;
+  EnsembleMode ensemble_mode = EnsembleMode::kMean;
   LearnedModelOptions model_options{};
 };
 

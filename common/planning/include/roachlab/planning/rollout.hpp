@@ -14,6 +14,9 @@
 // stay allocation-free. A planner that samples its candidates i.i.d. (random shooting) or in
 // random order (CEM, MPPI beyond candidate 0) thus plans with an unbiased prefix.
 //
+// Spread: with a model that measures it (an ensemble in mean mode, MotionModel::has_spread()),
+// points().spread holds each point's spread for the uncertainty critic; else it stays zero.
+//
 // Threads: the engine is used by one planning thread (the controller's act()); the model may use
 // its own worker threads inside predict() (LearnedModelOptions::threads).
 //
@@ -86,6 +89,7 @@ class RolloutEngine {
   Matrix one_a_, one_b_, one_action_, one_delta_;  // single-column buffers
   RolloutPoints points_;
   RolloutPoints single_;
+  float in_flight_spread_ = 0.0F;  // the model's spread of the in-flight prediction
 };
 
 }  // namespace roachlab::planning
