@@ -108,9 +108,10 @@ def check_type(t, structs, enums, where):
 
 def parse_topics(text):
     topics = []
+    # The X-macro list ROACHLAB_DDS_TOPICS: X(constant, Type, "name", "role").
     for m in re.finditer(
-            r"Topic<roach::(\w+)>\s+(k\w+)\s*\{\s*\"([^\"]+)\"\s*,\s*\"([^\"]+)\"\s*\}", text):
-        topics.append({"type": m.group(1), "const": m.group(2), "name": m.group(3),
+            r"X\((k\w+),\s*(\w+),\s*\"([^\"]+)\"\s*,\s*\"([^\"]+)\"\s*\)", text):
+        topics.append({"type": m.group(2), "const": m.group(1), "name": m.group(3),
                        "role": m.group(4)})
     if not topics:
         fail("no topics found in topics.hpp")

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string_view>
 
 #include "roach.h"
@@ -10,25 +11,33 @@
 
 namespace roachlab::dds {
 
+// The one list of topics: X(constant, IDL type, name on the wire, QoS role). Everything below
+// (the typed constants, the type map, kAllTopics, kQosRoles) is generated from it, and
+// docs/topics.md is checked against `roachlab topics --markdown`, which prints kAllTopics. A new
+// topic is one line here (plus its role's profiles in the QoS file, which a test requires). Each
+// IDL type carries one topic (PubSubTypeOf is keyed by type).
+#define ROACHLAB_DDS_TOPICS(X)                                                       \
+  X(kMotorCommand, MotorCommand, "roach/motor_command", "control_command")           \
+  X(kRobotTelemetry, RobotTelemetry, "roach/robot_telemetry", "sensor_telemetry")    \
+  X(kRigidBodyPose, RigidBodyPose, "roach/rigid_body_pose", "sensor_pose")           \
+  X(kCameraImage, CameraImage, "roach/camera_image", "camera_image")                 \
+  X(kTerrainFeatures, TerrainFeatures, "roach/terrain_features", "terrain_features") \
+  X(kPathSpec, PathSpec, "roach/path_spec", "latched_config")                        \
+  X(kPlannerStatus, PlannerStatus, "roach/planner_status", "planner_status")         \
+  X(kServiceStatus, ServiceStatus, "roach/service_status", "service_status")         \
+  X(kSimGroundTruth, SimGroundTruth, "roach/sim/ground_truth", "sensor_pose")        \
+  X(kSimControl, SimControl, "roach/sim/control", "sim_control")
+
 // Maps a generated IDL type to its fastddsgen TopicDataType.
 template <class T>
 struct PubSubTypeOf;
 
-#define ROACHLAB_DDS_PUBSUB(Type)         \
-  template <>                             \
-  struct PubSubTypeOf<roach::Type> {      \
-    using type = roach::Type##PubSubType; \
-  }
-ROACHLAB_DDS_PUBSUB(MotorCommand);
-ROACHLAB_DDS_PUBSUB(RobotTelemetry);
-ROACHLAB_DDS_PUBSUB(RigidBodyPose);
-ROACHLAB_DDS_PUBSUB(CameraImage);
-ROACHLAB_DDS_PUBSUB(TerrainFeatures);
-ROACHLAB_DDS_PUBSUB(PathSpec);
-ROACHLAB_DDS_PUBSUB(PlannerStatus);
-ROACHLAB_DDS_PUBSUB(ServiceStatus);
-ROACHLAB_DDS_PUBSUB(SimGroundTruth);
-ROACHLAB_DDS_PUBSUB(SimControl);
+#define ROACHLAB_DDS_PUBSUB(constant, Type, name, role) \
+  template <>                                           \
+  struct PubSubTypeOf<roach::Type> {                    \
+    using type = roach::Type##PubSubType;               \
+  };
+ROACHLAB_DDS_TOPICS(ROACHLAB_DDS_PUBSUB)
 #undef ROACHLAB_DDS_PUBSUB
 
 // A topic: name on the wire, IDL type, and the QoS role whose <role>.writer / <role>.reader
@@ -41,21 +50,10 @@ struct Topic {
 };
 
 namespace topics {
-inline constexpr Topic<roach::MotorCommand> kMotorCommand{"roach/motor_command", "control_command"};
-inline constexpr Topic<roach::RobotTelemetry> kRobotTelemetry{"roach/robot_telemetry",
-                                                              "sensor_telemetry"};
-inline constexpr Topic<roach::RigidBodyPose> kRigidBodyPose{"roach/rigid_body_pose", "sensor_pose"};
-inline constexpr Topic<roach::CameraImage> kCameraImage{"roach/camera_image", "camera_image"};
-inline constexpr Topic<roach::TerrainFeatures> kTerrainFeatures{"roach/terrain_features",
-                                                                "terrain_features"};
-inline constexpr Topic<roach::PathSpec> kPathSpec{"roach/path_spec", "latched_config"};
-inline constexpr Topic<roach::PlannerStatus> kPlannerStatus{"roach/planner_status",
-                                                            "planner_status"};
-inline constexpr Topic<roach::ServiceStatus> kServiceStatus{"roach/service_status",
-                                                            "service_status"};
-inline constexpr Topic<roach::SimGroundTruth> kSimGroundTruth{"roach/sim/ground_truth",
-                                                              "sensor_pose"};
-inline constexpr Topic<roach::SimControl> kSimControl{"roach/sim/control", "sim_control"};
+#define ROACHLAB_DDS_TOPIC(constant, Type, name, role) \
+  inline constexpr Topic<roach::Type> constant{name, role};
+ROACHLAB_DDS_TOPICS(ROACHLAB_DDS_TOPIC)
+#undef ROACHLAB_DDS_TOPIC
 }  // namespace topics
 
 // Every topic, for tools that list or echo them (`roachlab topics`, the monitor).
@@ -64,23 +62,41 @@ struct TopicInfo {
   std::string_view type;  // registered DDS type name
   std::string_view role;
 };
-inline constexpr std::array<TopicInfo, 10> kAllTopics{{
-    {topics::kMotorCommand.name, "roach::MotorCommand", topics::kMotorCommand.role},
-    {topics::kRobotTelemetry.name, "roach::RobotTelemetry", topics::kRobotTelemetry.role},
-    {topics::kRigidBodyPose.name, "roach::RigidBodyPose", topics::kRigidBodyPose.role},
-    {topics::kCameraImage.name, "roach::CameraImage", topics::kCameraImage.role},
-    {topics::kTerrainFeatures.name, "roach::TerrainFeatures", topics::kTerrainFeatures.role},
-    {topics::kPathSpec.name, "roach::PathSpec", topics::kPathSpec.role},
-    {topics::kPlannerStatus.name, "roach::PlannerStatus", topics::kPlannerStatus.role},
-    {topics::kServiceStatus.name, "roach::ServiceStatus", topics::kServiceStatus.role},
-    {topics::kSimGroundTruth.name, "roach::SimGroundTruth", topics::kSimGroundTruth.role},
-    {topics::kSimControl.name, "roach::SimControl", topics::kSimControl.role},
-}};
+#define ROACHLAB_DDS_COUNT(constant, Type, name, role) +1
+inline constexpr std::size_t kTopicCount = 0 ROACHLAB_DDS_TOPICS(ROACHLAB_DDS_COUNT);
+#undef ROACHLAB_DDS_COUNT
+#define ROACHLAB_DDS_INFO(constant, Type, name, role) {name, "roach::" #Type, role},
+inline constexpr std::array<TopicInfo, kTopicCount> kAllTopics{
+    {ROACHLAB_DDS_TOPICS(ROACHLAB_DDS_INFO)}};
+#undef ROACHLAB_DDS_INFO
 
-// Every QoS role the XML file must define (a .writer and a .reader profile each).
-inline constexpr std::array<std::string_view, 9> kQosRoles{
-    "control_command", "sensor_pose",    "sensor_telemetry", "camera_image", "terrain_features",
-    "latched_config",  "planner_status", "service_status",   "sim_control"};
+namespace detail {
+constexpr bool role_seen_before(std::size_t i) {
+  for (std::size_t j = 0; j < i; ++j)
+    if (kAllTopics[j].role == kAllTopics[i].role)
+      return true;
+  return false;
+}
+constexpr std::size_t distinct_role_count() {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kAllTopics.size(); ++i)
+    n += role_seen_before(i) ? 0 : 1;
+  return n;
+}
+template <std::size_t N>
+constexpr std::array<std::string_view, N> distinct_roles() {
+  std::array<std::string_view, N> out{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kAllTopics.size(); ++i)
+    if (!role_seen_before(i))
+      out[n++] = kAllTopics[i].role;
+  return out;
+}
+}  // namespace detail
+
+// Every QoS role the XML file must define (a .writer and a .reader profile each): the topics'
+// roles, each once, in the order of the list.
+inline constexpr auto kQosRoles = detail::distinct_roles<detail::distinct_role_count()>();
 
 // Participant profiles: participant.<transport>.
 inline constexpr std::array<std::string_view, 4> kTransports{"default", "udp", "loopback", "shm"};
