@@ -6,7 +6,7 @@
 
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("mocap", "mocap: OptiTrack NatNet -> RigidBodyPose");
-  roachlab::mocap_service::MocapConfig cfg;
+  roachlab::mocap_service::MocapSettings cfg;
   auto& cli = app.cli();
   std::string up = "y", version;
   std::vector<int> bodies;

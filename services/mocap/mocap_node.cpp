@@ -11,7 +11,7 @@ namespace roachlab::mocap_service {
 namespace natnet = protocol::natnet;
 using Clock = std::chrono::steady_clock;
 
-MocapNode::MocapNode(runtime::ServiceApp& app, dds::Participant& participant, MocapConfig config)
+MocapNode::MocapNode(runtime::ServiceApp& app, dds::Participant& participant, MocapSettings config)
     : app_(app),
       config_(std::move(config)),
       filter_(config_.server, config_.command_port),

@@ -17,7 +17,7 @@
 
 namespace roachlab::mocap_service {
 
-struct MocapConfig {
+struct MocapSettings {
   std::string server = "127.0.0.1";  // Motive's address
   std::uint16_t command_port = 1510;
   std::uint16_t data_port = 1511;
@@ -25,14 +25,14 @@ struct MocapConfig {
   std::string multicast_group = "239.255.42.99";
   std::string interface_address = "0.0.0.0";         // local address to bind / join multicast on
   std::optional<protocol::natnet::Version> version;  // stream version; default: from SERVERINFO
-  mocap::ConverterConfig converter{};
+  mocap::ConverterSettings converter{};
   std::chrono::milliseconds keepalive{1000};
   std::chrono::milliseconds silence_timeout{2000};  // no frames this long -> reconnect
 };
 
 class MocapNode {
  public:
-  MocapNode(runtime::ServiceApp& app, dds::Participant& participant, MocapConfig config);
+  MocapNode(runtime::ServiceApp& app, dds::Participant& participant, MocapSettings config);
   void run();
 
  private:
@@ -42,7 +42,7 @@ class MocapNode {
   void publish_counters();
 
   runtime::ServiceApp& app_;
-  MocapConfig config_;
+  MocapSettings config_;
   mocap::SourceFilter filter_;  // only the server's datagrams are read
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::RigidBodyPose>> writer_;

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("planner",
                                     "planner: path following at 10 Hz (learned-model MPC: rs, cem, "
                                     "mppi; diff, explore, stop)");
-  roachlab::planner_service::PlannerConfig cfg;
+  roachlab::planner_service::PlannerSettings cfg;
   auto& cli = app.cli();
   double arena = 4.0;
   // The command deadline is 120 ms: the 100 ms period plus 20 ms of jitter (docs/topics.md).

@@ -39,7 +39,7 @@ double age_s(std::int64_t then_ns, std::int64_t now_ns) {
   return (now_ns - then_ns) * 1e-9;
 }
 
-planning::ClosedLoopSettings loop_settings(const PlannerConfig& c) {
+planning::ClosedLoopSettings loop_settings(const PlannerSettings& c) {
   planning::ClosedLoopSettings s;
   s.inputs = c.inputs;
   s.follow_path = c.mode != "explore";
@@ -52,7 +52,7 @@ planning::ClosedLoopSettings loop_settings(const PlannerConfig& c) {
 }  // namespace
 
 PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant,
-                         PlannerConfig config)
+                         PlannerSettings config)
     : app_(app),
       config_(std::move(config)),
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())),
@@ -85,7 +85,7 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
                                   " actions; the robot has 24 / 2");
     }
     conditioning_dim_ = model->conditioning_dim();
-    planning::ControllerConfig cc;
+    planning::ControllerSettings cc;
     cc.mpc = config_.mpc;
     cc.ensemble = &*ensemble;
     cc.ensemble_mode = config_.ensemble_mode;
@@ -97,7 +97,7 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
               ": ", config_.planner_description);
     warm_up();
   } else {
-    planning::ControllerConfig cc;
+    planning::ControllerSettings cc;
     cc.diff = config_.diff;
     cc.explore = config_.explore;
     controller_ = planning::make_controller(config_.planner, cc);

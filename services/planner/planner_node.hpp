@@ -29,7 +29,7 @@
 
 namespace roachlab::planner_service {
 
-struct PlannerConfig {
+struct PlannerSettings {
   // The controller (planning::controller_table(): rs, cem, mppi, diff, explore, stop) and its
   // family: "mpc" for the sampling planners (rs, cem, mppi), else the planner's own name.
   std::string planner = planning::kDefaultPlanner;
@@ -64,7 +64,7 @@ struct PlannerConfig {
 class PlannerNode {
  public:
   // Throws (with a clear message) if the mode needs a model and it is missing or incompatible.
-  PlannerNode(runtime::ServiceApp& app, dds::Participant& participant, PlannerConfig config);
+  PlannerNode(runtime::ServiceApp& app, dds::Participant& participant, PlannerSettings config);
   void run();
 
  private:
@@ -89,7 +89,7 @@ class PlannerNode {
   void report_executed_cost(const char* why);
 
   runtime::ServiceApp& app_;
-  PlannerConfig config_;
+  PlannerSettings config_;
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::MotorCommand>> command_writer_;
   std::unique_ptr<dds::Writer<roach::PlannerStatus>> status_writer_;

@@ -129,8 +129,8 @@ void PlannerOptions::add_to(CLI::App& app) {
       ->capture_default_str();
 }
 
-planning::ControllerConfig PlannerOptions::config() const {
-  planning::ControllerConfig c;
+planning::ControllerSettings PlannerOptions::config() const {
+  planning::ControllerSettings c;
   if (min_rate_ > max_rate_)
     throw std::invalid_argument("--min-rate must not exceed --max-rate");
   if (planning::is_sampling_planner(planner_)) {

@@ -24,7 +24,7 @@ class PlannerOptions {
   // given). Throws std::invalid_argument for values that do not fit together.
   const std::string& planner() const { return planner_; }
   void set_planner(const std::string& name) { planner_ = name; }
-  planning::ControllerConfig config() const;
+  planning::ControllerSettings config() const;
   // One line naming the planner and its main settings (for logs and reports).
   static std::string describe(const std::string& planner, const planning::MpcSettings& s);
 

@@ -16,7 +16,7 @@ namespace units = protocol::robot::units;
 using Clock = std::chrono::steady_clock;
 
 GatewayNode::GatewayNode(runtime::ServiceApp& app, dds::Participant& participant,
-                         GatewayConfig config)
+                         GatewaySettings config)
     : app_(app),
       config_(std::move(config)),
       status_(participant, runtime::local_host_name(), static_cast<std::uint32_t>(getpid())),
@@ -92,7 +92,7 @@ void GatewayNode::on_event(const dds::Event& e) {
   }
 }
 
-bool GatewayNode::stop_robot_at_start(const GatewayConfig& config) {
+bool GatewayNode::stop_robot_at_start(const GatewaySettings& config) {
   try {
     io::SerialPort port(config.device, config.baud);
     radio::RobotLink link(port, config.link);

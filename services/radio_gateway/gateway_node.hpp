@@ -22,11 +22,11 @@
 
 namespace roachlab::radio_gateway_service {
 
-struct GatewayConfig {
+struct GatewaySettings {
   std::string device = "/dev/ttyUSB0";
   int baud = 57600;
-  radio::LinkConfig link{};
-  radio::GateConfig gate{};
+  radio::LinkSettings link{};
+  radio::GateSettings gate{};
   radio::TelemetryScales scales{};
   // Exchange period while no new command arrives (the current setpoint is repeated): bounds
   // the age of the telemetry the planner plans from.
@@ -36,12 +36,12 @@ struct GatewayConfig {
 
 class GatewayNode {
  public:
-  GatewayNode(runtime::ServiceApp& app, dds::Participant& participant, GatewayConfig config);
+  GatewayNode(runtime::ServiceApp& app, dds::Participant& participant, GatewaySettings config);
 
   // Before anything else at start-up (before DDS): one PID_STOP_MOTORS to the robot, which has no
   // watchdog and keeps a dead gateway's last setpoint. Best effort: false (nothing sent) if the
   // device cannot be opened now; the start-up sequence stops the motors again when it connects.
-  static bool stop_robot_at_start(const GatewayConfig& config);
+  static bool stop_robot_at_start(const GatewaySettings& config);
   // Runs until the app is stopped: connects, runs the start-up sequence, exchanges commands and
   // telemetry, reconnects when the device vanishes, and stops the robot on the way out.
   void run();
@@ -58,7 +58,7 @@ class GatewayNode {
   void record_loop_latency(const radio::Decision& d, const radio::RobotLink& link);
 
   runtime::ServiceApp& app_;
-  GatewayConfig config_;
+  GatewaySettings config_;
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::RobotTelemetry>> telemetry_writer_;
   std::unique_ptr<dds::Reader<roach::MotorCommand>> command_reader_;

@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("radio_gateway",
                                     "radio_gateway: MotorCommand -> XBee radio -> RobotTelemetry");
-  roachlab::radio_gateway_service::GatewayConfig cfg;
+  roachlab::radio_gateway_service::GatewaySettings cfg;
   auto& cli = app.cli();
   std::string robot_address = "0x0001";
   int api_mode = 1;

@@ -174,7 +174,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
         ->capture_default_str();
     cmd->add_option("--out", *out, "Dataset folder to write")->required();
     verbs.push_back({cmd, [o, terrain, out] {
-                       o->sim.arena = sim::ArenaConfig::uniform(terrain_or_throw(*terrain));
+                       o->sim.arena = sim::ArenaSettings::uniform(terrain_or_throw(*terrain));
                        data::CollectionReport report;
                        const auto ds = data::collect(*o, &report);
                        data::write_dataset(*out, ds);
@@ -199,7 +199,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     auto terrains = std::make_shared<std::vector<std::string>>();
     cmd->add_option("--terrain", *terrains,
                     "Import only this terrain's log (repeat for several; default: all four)")
-        ->check(CLI::IsMember(data::LabImportOptions{}.terrains));
+        ->check(CLI::IsMember(data::LabImportSettings{}.terrains));
     auto force = std::make_shared<bool>(false);
     cmd->add_flag("--force", *force, "Overwrite a data set already in --out");
     auto images = std::make_shared<std::string>();
@@ -227,7 +227,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
              throw std::invalid_argument("--out " + *out +
                                          " already holds a data set: --force to "
                                          "overwrite it");
-           data::LabImportOptions options;
+           data::LabImportSettings options;
            if (!terrains->empty())
              options.terrains = *terrains;
            data::LabImportReport report;
@@ -407,21 +407,23 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                     "terrains, e.g. carpet)");
     auto members = std::make_shared<int>(1);
     cmd->add_option("--members", *members,
-                    "Train an ensemble of this many members (own initialisation, data order and "
-                    "bootstrap resample each), saved as one ensemble file; 1: a single model")
+                    "Train an ensemble of this many members (own initialisation and data order "
+                    "each), saved as one ensemble file; 1: a single model")
         ->check(roachlab::cli_checks::Range(1, learning::kMaxMembers))
         ->capture_default_str();
-    auto no_bootstrap = std::make_shared<bool>(false);
-    cmd->add_flag("--no-bootstrap", *no_bootstrap,
-                  "Ensemble members train on all training rollouts (no bootstrap resample)");
+    auto bootstrap = std::make_shared<bool>(false);
+    cmd->add_flag("--bootstrap", *bootstrap,
+                  "Each ensemble member trains on its own bootstrap resample of the training "
+                  "rollouts (PETS); off by default: with 200 rollouts it made the planner worse "
+                  "(docs/learning.md)");
     auto weights = std::make_shared<std::string>();
     cmd->add_option("--output-weights", *weights,
                     "Loss weight per output, NAME=W,...: a state name, 'planar' (x, y, vx, vy, "
                     "cos_yaw, sin_yaw, wz) or 'rest'; unnamed outputs weigh 1 (docs/learning.md)");
     verbs.push_back(
-        {cmd, [data_dirs, kind, out, ts, noise, weights, frame, terrain, members, no_bootstrap] {
-           if (*no_bootstrap && *members < 2)
-             throw std::invalid_argument("--no-bootstrap is for ensembles (--members 2 or more)");
+        {cmd, [data_dirs, kind, out, ts, noise, weights, frame, terrain, members, bootstrap] {
+           if (*bootstrap && *members < 2)
+             throw std::invalid_argument("--bootstrap is for ensembles (--members 2 or more)");
            ts->output_weights = data::parse_output_weights(*weights);
            if ((ts->patience > 0 || ts->keep_best_epoch) && !(ts->validation_fraction > 0.0))
              throw std::invalid_argument(
@@ -479,7 +481,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                              loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
                std::fflush(stdout);
              };
-             const auto r = learning::train_ensemble(ensemble, td, *ts, !*no_bootstrap);
+             const auto r = learning::train_ensemble(ensemble, td, *ts, *bootstrap);
              learning::save_ensemble(ensemble, *out);
              for (std::size_t m = 0; m < r.members.size(); ++m)
                std::printf("member %zu: %zu epochs%s, validation %s\n", m,
@@ -490,7 +492,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                  "%s ensemble of %d (%s frame, %d-step loss, %s), %zu validation rollouts, %.1f s "
                  "-> %s\n",
                  kind->c_str(), *members, learning::to_string(model->layout().frame),
-                 ts->rollout_steps, *no_bootstrap ? "no bootstrap" : "bootstrapped",
+                 ts->rollout_steps, *bootstrap ? "bootstrapped" : "no bootstrap",
                  r.validation_rollouts.size(), r.seconds, out->c_str());
              return 0;
            }
@@ -659,7 +661,7 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
                                          std::string("rs, cem, mppi or diff), not '") + name + "'");
            const auto kind = *planning::path_kind_from_name(o->path);
            std::optional<learning::Ensemble> ensemble;  // a model file: an ensemble of one
-           planning::ControllerConfig cc = o->planner.config();
+           planning::ControllerSettings cc = o->planner.config();
            if (planning::controller_entry(name).needs_model) {
              if (o->model.empty())
                throw std::invalid_argument("--planner " + name + " needs --model <file>");
@@ -683,8 +685,8 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            double sum = 0, sum2 = 0;
            int finished = 0;
            for (int r = 0; r < o->runs; ++r) {
-             sim::SimConfig sc;
-             sc.arena = sim::ArenaConfig::uniform(terrain_or_throw(o->terrain));
+             sim::SimSettings sc;
+             sc.arena = sim::ArenaSettings::uniform(terrain_or_throw(o->terrain));
              sim::Simulator simulator(sc);
              planning::RunSettings rs;
              rs.sim_seed = o->seed + static_cast<std::uint64_t>(r);

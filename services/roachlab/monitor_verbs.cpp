@@ -38,9 +38,9 @@ std::int64_t ns(double s) {
   return static_cast<std::int64_t>(s * 1e9);
 }
 
-mon::MonitorConfig config_for(const runtime::ServiceApp& app, bool subscribe,
-                              std::vector<std::string> topics = {}) {
-  mon::MonitorConfig c;
+mon::MonitorSettings config_for(const runtime::ServiceApp& app, bool subscribe,
+                                std::vector<std::string> topics = {}) {
+  mon::MonitorSettings c;
   c.participant = app.participant_config();
   c.subscribe = subscribe;
   c.topics = std::move(topics);

@@ -109,7 +109,7 @@ int record(runtime::ServiceApp& app, const RecordOptions& o) {
                                           command = c;
                                       });
 
-  // The planner's staleness limits (planning::InputLimits defaults, as PlannerConfig::inputs).
+  // The planner's staleness limits (planning::InputLimits defaults, as PlannerSettings::inputs).
   topic_inputs::RecorderStep recorder(planning::InputLimits{}, o.feature_dim);
   int rollout = 0, step = 0, skipped = 0;
   bool open = false;

@@ -10,11 +10,11 @@
 namespace {
 
 // "carpet" or "NXxNY:cell:t1,t2,..." (e.g. "2x2:1.5:carpet,turf,gravel,styrofoam").
-roachlab::sim::ArenaConfig parse_arena(const std::string& text) {
+roachlab::sim::ArenaSettings parse_arena(const std::string& text) {
   using roachlab::sim::Terrain;
   Terrain t;
   if (roachlab::sim::terrain_from_name(text, &t))
-    return roachlab::sim::ArenaConfig::uniform(t);
+    return roachlab::sim::ArenaSettings::uniform(t);
   int nx = 0, ny = 0;
   double cell = 0;
   char x = 0, c1 = 0, c2 = 0;
@@ -38,7 +38,7 @@ roachlab::sim::ArenaConfig parse_arena(const std::string& text) {
     throw std::invalid_argument("--arena: " + std::to_string(nx * ny) + " cells need as many " +
                                 "terrains, got " + std::to_string(cells.size()));
   }
-  return roachlab::sim::ArenaConfig::patches(nx, ny, cell, cells);
+  return roachlab::sim::ArenaSettings::patches(nx, ny, cell, cells);
 }
 
 }  // namespace
@@ -47,9 +47,9 @@ int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app("sim",
                                     "sim: the VelociRoACH simulator twin (radio pty, "
                                     "NatNet server, camera) in real time");
-  roachlab::sim_service::SimServiceConfig cfg;
+  roachlab::sim_service::SimServiceSettings cfg;
   auto& tw = cfg.twin;
-  roachlab::twin::NatnetServerConfig natnet;
+  roachlab::twin::NatnetServerSettings natnet;
   std::string arena = "carpet", natnet_version = "3.0";
   bool no_natnet = false;
   int api_mode = 1;

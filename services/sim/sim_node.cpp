@@ -13,7 +13,7 @@ namespace roachlab::sim_service {
 
 using Clock = std::chrono::steady_clock;
 
-SimNode::SimNode(runtime::ServiceApp& app, dds::Participant& participant, SimServiceConfig config)
+SimNode::SimNode(runtime::ServiceApp& app, dds::Participant& participant, SimServiceSettings config)
     : app_(app),
       config_(std::move(config)),
       twin_(config_.twin),

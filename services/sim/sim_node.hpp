@@ -16,9 +16,9 @@
 
 namespace roachlab::sim_service {
 
-struct SimServiceConfig {
-  twin::TwinConfig twin;
-  twin::CameraConfig camera;
+struct SimServiceSettings {
+  twin::TwinSettings twin;
+  twin::CameraSettings camera;
   double camera_rate_hz = 10.0;         // 0: no camera
   double ground_truth_rate_hz = 100.0;  // 0: no ground truth
   std::uint16_t robot_id = 1;
@@ -26,7 +26,7 @@ struct SimServiceConfig {
 
 class SimNode {
  public:
-  SimNode(runtime::ServiceApp& app, dds::Participant& participant, SimServiceConfig config);
+  SimNode(runtime::ServiceApp& app, dds::Participant& participant, SimServiceSettings config);
   void run();
 
  private:
@@ -36,7 +36,7 @@ class SimNode {
   void publish_status(const twin::TwinSnapshot& snap);
 
   runtime::ServiceApp& app_;
-  SimServiceConfig config_;
+  SimServiceSettings config_;
   twin::RealtimeTwin twin_;
   std::unique_ptr<twin::TerrainCamera> camera_;
   dds::StatusReporter status_;

@@ -52,7 +52,7 @@ bool decode_image(const roach::CameraImage& img, cv::Mat& out, std::string& why)
 }
 
 FeaturesNode::FeaturesNode(runtime::ServiceApp& app, dds::Participant& participant,
-                           FeaturesConfig config, vision::FeaturePipeline pipeline)
+                           FeaturesSettings config, vision::FeaturePipeline pipeline)
     : app_(app),
       config_(std::move(config)),
       pipeline_(std::move(pipeline)),

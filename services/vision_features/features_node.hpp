@@ -22,7 +22,7 @@
 
 namespace roachlab::vision_features_service {
 
-struct FeaturesConfig {
+struct FeaturesSettings {
   std::string source = "dds";   // dds | v4l2:<device or index> | file:<path> | images:<pattern>
   std::uint16_t camera_id = 1;  // CameraImage key to follow; TerrainFeatures.source_id
   double rate_hz = 10.0;        // capture rate for device/file sources (dds follows the topic)
@@ -33,7 +33,7 @@ bool decode_image(const roach::CameraImage& image, cv::Mat& out, std::string& wh
 
 class FeaturesNode {
  public:
-  FeaturesNode(runtime::ServiceApp& app, dds::Participant& participant, FeaturesConfig config,
+  FeaturesNode(runtime::ServiceApp& app, dds::Participant& participant, FeaturesSettings config,
                vision::FeaturePipeline pipeline);
   void run();
 
@@ -43,7 +43,7 @@ class FeaturesNode {
   void publish_status();
 
   runtime::ServiceApp& app_;
-  FeaturesConfig config_;
+  FeaturesSettings config_;
   vision::FeaturePipeline pipeline_;
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::TerrainFeatures>> writer_;

@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   roachlab::runtime::ServiceApp app(
       "vision_features", "vision_features: camera -> terrain features -> TerrainFeatures");
-  roachlab::vision_features_service::FeaturesConfig cfg;
+  roachlab::vision_features_service::FeaturesSettings cfg;
   std::string features_config, fit_images;
   auto& cli = app.cli();
   cli.add_option("--source", cfg.source,
@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
                                   " has no fitted normalisation (fit it first, docs/vision.md)");
     }
     roachlab::dds::Participant participant(app.participant_config());
-    roachlab::vision_features_service::FeaturesNode node(app, participant, cfg, std::move(*pipeline));
+    roachlab::vision_features_service::FeaturesNode node(app, participant, cfg,
+                                                         std::move(*pipeline));
     node.run();
     return 0;
   });

@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const ByteSpan input(data, size);
   for (const xbee::ApiMode mode : {xbee::ApiMode::unescaped, xbee::ApiMode::escaped}) {
     for (const std::size_t max_length : {xbee::kDefaultMaxFrameLength, std::size_t{16}}) {
-      const xbee::DeframerConfig config{mode, max_length};
+      const xbee::DeframerSettings config{mode, max_length};
       xbee::Deframer whole(config);
       xbee::Deframer bytewise(config);
       std::vector<xbee::Frame> a = whole.feed(input);

@@ -14,7 +14,7 @@
 namespace {
 using namespace std::chrono_literals;
 
-roachlab::dds::ParticipantConfig config(const std::string& service) {
+roachlab::dds::ParticipantSettings config(const std::string& service) {
   return roachlab::test::loopback_config(service, 75, ROACHLAB_QOS_FILE_PATH, "hostA");
 }
 

@@ -23,8 +23,8 @@ using namespace std::chrono_literals;
 namespace units = roachlab::protocol::robot::units;
 using roachlab::protocol::robot::TelemetrySample;
 
-roachlab::twin::TwinConfig carpet(double corrupt = 0.0) {
-  roachlab::twin::TwinConfig cfg;
+roachlab::twin::TwinSettings carpet(double corrupt = 0.0) {
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 7;
   cfg.radio.corrupt_rate = corrupt;
   cfg.radio.seed = 11;
@@ -87,7 +87,7 @@ TEST(TwinRadio, CorruptedRepliesAreCountedExactlyAndEveryGoodOneIsDelivered) {
   roachlab::twin::RealtimeTwin twin(carpet(0.10));
   twin.start();
   roachlab::io::SerialPort port(twin.radio_device(), 57600);
-  roachlab::radio::LinkConfig link_cfg;
+  roachlab::radio::LinkSettings link_cfg;
   link_cfg.reply_timeout = 300ms;  // this test counts corruption, not lateness under load
   roachlab::radio::RobotLink link(port, link_cfg);
   link.start_motors();

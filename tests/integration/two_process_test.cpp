@@ -30,7 +30,7 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
 }
 
 void exchange(const std::string& transport, int domain) {
-  roachlab::dds::ParticipantConfig cfg;
+  roachlab::dds::ParticipantSettings cfg;
   cfg.service = "two_process_test";
   cfg.host = "test";
   cfg.domain_id = domain;

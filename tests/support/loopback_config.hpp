@@ -16,14 +16,14 @@ namespace roachlab::test {
 // port that DDS discovery sends to.
 inline constexpr int kMaxTestDomain = 101;
 
-inline dds::ParticipantConfig loopback_config(const std::string& service, int domain,
-                                              const std::string& qos_file,
-                                              const std::string& host = "test") {
+inline dds::ParticipantSettings loopback_config(const std::string& service, int domain,
+                                                const std::string& qos_file,
+                                                const std::string& host = "test") {
   if (domain < 0 || domain > kMaxTestDomain)
     throw std::invalid_argument("test domain " + std::to_string(domain) + " is outside 0.." +
                                 std::to_string(kMaxTestDomain) +
                                 " (its RTPS ports would fall in the ephemeral port range)");
-  dds::ParticipantConfig cfg;
+  dds::ParticipantSettings cfg;
   cfg.service = service;
   cfg.host = host;
   cfg.domain_id = domain;

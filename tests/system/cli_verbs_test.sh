@@ -21,7 +21,7 @@
 #                   each print a finite cost, and --plot writes a PNG; mppi without --model exits 2
 #   ensembles       train --members 3 writes an ensemble file; evaluate-model and follow (mean with
 #                   the uncertainty critic, per-candidate) take it; the uncertainty critic without
-#                   an ensemble, --no-bootstrap without --members, too many members and a
+#                   an ensemble, --bootstrap without --members, too many members and a
 #                   truncated ensemble file are clear errors
 #   record          refuses a folder that already holds a data set unless --append (exit 2),
 #                   before touching DDS
@@ -206,10 +206,10 @@ expect_error 2 "needs --model" follow --planner mppi
 
 # ---- ensembles (issue 17): train --members writes one ensemble file; evaluate-model and follow
 # take it (the mean; per-candidate; mean with the uncertainty critic)
-"$roachlab" train --data sim --out ens.model --epochs 2 --members 3 >ens.txt
+"$roachlab" train --data sim --out ens.model --epochs 2 --members 3 --bootstrap >ens.txt
 if grep -q "ensemble of 3 (world frame, 1-step loss, bootstrapped)" ens.txt &&
   [ "$(head -c 8 ens.model)" = RLENSMBL ] && [ "$(grep -c '^member [0-9]:' ens.txt)" -eq 3 ]; then
-  pass "train --members 3: $(tail -n 1 ens.txt | cut -c1-90)"
+  pass "train --members 3 --bootstrap: $(tail -n 1 ens.txt | cut -c1-90)"
 else
   fail "train --members 3: $(tail -n 3 ens.txt)"
 fi
@@ -231,7 +231,7 @@ for mode in mean per-candidate; do
 done
 expect_error 2 "needs a model that measures its spread" follow --planner rs --model sim.model \
   --w-uncertainty 1 --max-steps 5
-expect_error 2 "is for ensembles" train --data sim --out x.model --no-bootstrap
+expect_error 2 "is for ensembles" train --data sim --out x.model --bootstrap
 expect_error 2 "members" train --data sim --out x.model --members 65
 head -c 3000 ens.model >ens_trunc.model
 expect_error 1 "truncated" evaluate-model --data sim --model ens_trunc.model

@@ -48,7 +48,7 @@ Clock::time_point wait_stopped(roachlab::twin::RealtimeTwin& twin, Clock::time_p
 }
 
 TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 3;
   cfg.radio_link = "/tmp/roachlab_failsafe_test_" + std::to_string(getpid()) + "/radio0";
   roachlab::twin::RealtimeTwin twin(cfg);
@@ -92,7 +92,7 @@ TEST(GatewayFailsafe, KillingTheCommanderStopsTheLegsWithin300ms) {
 }
 
 TEST(GatewayFailsafe, TelemetryKeepsFlowingWhileStoppedByThePlanner) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 4;
   cfg.radio_link = "/tmp/roachlab_failsafe_stop_test_" + std::to_string(getpid()) + "/radio0";
   roachlab::twin::RealtimeTwin twin(cfg);
@@ -148,7 +148,7 @@ TEST(GatewayFailsafe, TelemetryKeepsFlowingWhileStoppedByThePlanner) {
 // A gateway that starts stops them before anything else (before its DDS participant and the
 // start-up exchanges), so deploy's restart of a dead gateway also stops a runaway robot.
 TEST(GatewayFailsafe, AStartingGatewayStopsLegsADeadOneLeftRunning) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 5;
   cfg.radio_link = "/tmp/roachlab_failsafe_restart_test_" + std::to_string(getpid()) + "/radio0";
   roachlab::twin::RealtimeTwin twin(cfg);

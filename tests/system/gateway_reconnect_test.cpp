@@ -106,7 +106,7 @@ TEST(GatewayReconnect, DeviceVanishesAndReturns) {
     }
   };
 
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.radio_link = "/tmp/roachlab_reconnect_" + std::to_string(getpid()) + "/radio0";
   auto twin = std::make_unique<roachlab::twin::RealtimeTwin>(cfg);
   twin->start();

@@ -6,7 +6,7 @@
 
 namespace roachlab::test {
 
-dds::ParticipantConfig loopback_config(const std::string& service, int domain) {
+dds::ParticipantSettings loopback_config(const std::string& service, int domain) {
   return loopback_config(service, domain, ROACHLAB_QOS_FILE_PATH);
 }
 

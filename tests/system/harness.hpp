@@ -12,7 +12,7 @@
 namespace roachlab::test {
 
 // A loopback-only participant config for `domain` with the project's QoS file.
-dds::ParticipantConfig loopback_config(const std::string& service, int domain);
+dds::ParticipantSettings loopback_config(const std::string& service, int domain);
 
 // argv for a service binary: `args` (binary first) followed by the flags that put it on
 // `domain` over loopback with the project's QoS file and warnings-only logging.

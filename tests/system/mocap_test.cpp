@@ -28,10 +28,10 @@ constexpr int kDomain = 77;
 constexpr int kForgeryDomain = 86;  // its own: ctest runs the two tests in parallel
 
 TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 5;
   cfg.start = {0.3, -0.2, 0.7};
-  roachlab::twin::NatnetServerConfig natnet;
+  roachlab::twin::NatnetServerSettings natnet;
   natnet.command_port = 0;  // any free port
   natnet.corrupt_rate = 0.10;
   natnet.dropout_rate = 0.05;
@@ -125,9 +125,9 @@ TEST(Mocap, StreamsEveryGoodFrameAndCountsTheBadOnes) {
 // stream. The mocap reads none of it: it keeps its stream version, publishes every good frame,
 // and counts exactly the forged datagrams in foreign_datagrams.
 TEST(Mocap, DatagramsNotFromTheServerAreCountedAndDropped) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 6;
-  roachlab::twin::NatnetServerConfig server;
+  roachlab::twin::NatnetServerSettings server;
   server.command_port = 0;
   cfg.natnet = server;
   roachlab::twin::RealtimeTwin twin(cfg);

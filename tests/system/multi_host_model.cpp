@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("unknown terrain '" + terrain + "'");
     std::filesystem::create_directories(out);
     roachlab::data::CollectionSettings cs;
-    cs.sim.arena = roachlab::sim::ArenaConfig::uniform(t);
+    cs.sim.arena = roachlab::sim::ArenaSettings::uniform(t);
     cs.rollouts = rollouts;
     const roachlab::twin::TerrainCamera camera(cs.sim.arena);  // the sim service's defaults
 

@@ -100,7 +100,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
 
   // ---- a model trained in the simulator on carpet (150 rollouts, 200-200 plain model)
   roachlab::data::CollectionSettings cs;
-  cs.sim.arena = roachlab::sim::ArenaConfig::uniform(roachlab::sim::Terrain::kCarpet);
+  cs.sim.arena = roachlab::sim::ArenaSettings::uniform(roachlab::sim::Terrain::kCarpet);
   cs.rollouts = 150;
   cs.seed = 7;
   const auto ds = roachlab::data::collect(cs);
@@ -118,7 +118,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
   std::vector<double> lockstep_runs[2], dds_runs[2];
   for (int c = 0; c < 2; ++c) {
     for (int k = kFirst; k < kFirst + kRuns; ++k) {
-      roachlab::sim::SimConfig sc;
+      roachlab::sim::SimSettings sc;
       sc.arena = cs.sim.arena;
       roachlab::sim::Simulator sim(sc);
       planning::RunSettings rs;
@@ -127,7 +127,7 @@ TEST(PlannerParity, DdsCostWithin20PercentOfLockstep) {
       rs.command_delay = kLiveDelay;
       const planning::Task task = planning::make_task(kCases[c].kind, {0, 0, 0});
       // The planner service's default: the default planner with its tuned settings.
-      planning::ControllerConfig cc;
+      planning::ControllerSettings cc;
       cc.mpc = planning::tuned_mpc_settings(planning::kDefaultPlanner);
       cc.model = &model;
       const auto mpc = planning::make_controller(planning::kDefaultPlanner, cc);

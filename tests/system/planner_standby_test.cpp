@@ -30,11 +30,11 @@ struct Delivered {
 };
 
 TEST(PlannerStandby, TheStandbyTakesOverWhenThePrimaryDies) {
-  roachlab::twin::TwinConfig cfg;
+  roachlab::twin::TwinSettings cfg;
   cfg.seed = 4;
   cfg.start = {-1.0, 0.0, 0.0};
   cfg.radio_link = "/tmp/roachlab_standby_test_" + std::to_string(getpid()) + "/radio0";
-  roachlab::twin::NatnetServerConfig natnet;
+  roachlab::twin::NatnetServerSettings natnet;
   natnet.command_port = 0;
   cfg.natnet = natnet;
   roachlab::twin::RealtimeTwin twin(cfg);

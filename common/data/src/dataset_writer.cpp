@@ -27,7 +27,7 @@ struct DatasetWriter::Impl {
   fs::path dir;
   fs::path file;
   DatasetInfo info;
-  WriterOptions options;
+  WriterSettings options;
   int fd = -1;
   std::vector<Field> fields;
   std::size_t row_bytes = 0;
@@ -54,7 +54,7 @@ DatasetWriter& DatasetWriter::operator=(DatasetWriter&&) noexcept = default;
 DatasetWriter::~DatasetWriter() = default;
 
 DatasetWriter DatasetWriter::create(const fs::path& dir, const DatasetInfo& info,
-                                    WriterOptions options) {
+                                    WriterSettings options) {
   if (info.feature_dim < 0 || info.feature_dim > kMaxFeatureDim)
     throw std::invalid_argument("DatasetWriter: feature_dim outside [0, kMaxFeatureDim]");
   std::error_code ec;
@@ -83,7 +83,7 @@ DatasetWriter DatasetWriter::create(const fs::path& dir, const DatasetInfo& info
   return DatasetWriter(std::move(impl));
 }
 
-DatasetWriter DatasetWriter::append(const fs::path& dir, WriterOptions options) {
+DatasetWriter DatasetWriter::append(const fs::path& dir, WriterSettings options) {
   recover_dataset(dir);
   const Dataset ds = load_dataset(dir);
   auto impl = std::make_unique<Impl>();

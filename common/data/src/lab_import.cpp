@@ -171,7 +171,7 @@ LabTerrainCounts LabImportReport::total() const {
   return t;
 }
 
-Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOptions& o,
+Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportSettings& o,
                         LabImportReport* report) {
   Dataset ds;
   ds.info.source = "velociroach-lab real logs (" + folder.string() + ")";
@@ -302,7 +302,7 @@ Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOpti
 }
 
 std::vector<LabRolloutCommands> read_lab_commands(const std::filesystem::path& folder,
-                                                  const LabImportOptions& o) {
+                                                  const LabImportSettings& o) {
   const std::vector<std::string> names = default_terrain_names();
   std::vector<LabRolloutCommands> out;
   std::int32_t next_id = 0;

@@ -105,7 +105,7 @@ namespace detail {
 
 class ParticipantCore {
  public:
-  explicit ParticipantCore(const ParticipantConfig& cfg) {
+  explicit ParticipantCore(const ParticipantSettings& cfg) {
     if (cfg.domain_id < 0 || cfg.domain_id > 232) {
       throw DdsError("DDS domain id must be 0..232, got " + std::to_string(cfg.domain_id));
     }
@@ -447,7 +447,7 @@ SampleMeta make_meta(const fdds::SampleInfo& info) {
 
 // ------------------------------------------------------------------------------ Participant
 
-Participant::Participant(const ParticipantConfig& cfg)
+Participant::Participant(const ParticipantSettings& cfg)
     : core_(std::make_shared<detail::ParticipantCore>(cfg)) {
   log::info("DDS participant ", core_->name(), " on domain ", cfg.domain_id, " (transport ",
             cfg.transport, ", QoS ", cfg.qos_file, ")");

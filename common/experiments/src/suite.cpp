@@ -153,7 +153,7 @@ struct SuiteModel {
 
 struct Prepared {
   std::map<std::string, SuiteModel> models;
-  vision::VisionConfig vision;  // fitted; empty extractor when no image model
+  vision::VisionSettings vision;  // fitted; empty extractor when no image model
   bool have_vision = false;
 };
 
@@ -202,8 +202,8 @@ std::map<std::string, Recipe> recipes(const SuiteSettings& s) {
   return r;
 }
 
-twin::CameraConfig camera_config() {
-  return twin::CameraConfig{};
+twin::CameraSettings camera_config() {
+  return twin::CameraSettings{};
 }
 
 Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& progress) {
@@ -221,11 +221,11 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
   auto t0 = Clock::now();
   std::map<sim::Terrain, data::Dataset> per_terrain;
   std::map<std::int32_t, std::vector<float>> raw_of_rollout;
-  vision::VisionConfig vision_config = vision::default_config("texture");
+  vision::VisionSettings vision_config = vision::default_config("texture");
   for (const auto& [terrain, n] : needed) {
     const auto tc = Clock::now();
     data::CollectionSettings cs;
-    cs.sim.arena = sim::ArenaConfig::uniform(terrain, kArenaSize);
+    cs.sim.arena = sim::ArenaSettings::uniform(terrain, kArenaSize);
     cs.rollouts = static_cast<std::size_t>(n);
     cs.steps = s.rollout_steps;
     cs.seed = mix(s.seed ^ (0xC011EC7ull + static_cast<std::uint64_t>(terrain)));
@@ -244,7 +244,7 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
         auto& pipe = pipelines[static_cast<std::size_t>(r.thread)];
         if (!cam)
           cam = std::make_unique<twin::TerrainCamera>(
-              sim::ArenaConfig::uniform(terrain, kArenaSize), camera_config());
+              sim::ArenaSettings::uniform(terrain, kArenaSize), camera_config());
         if (!pipe)
           pipe = std::make_unique<vision::FeaturePipeline>(vision_config);
         const cv::Mat img =
@@ -358,8 +358,8 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
   start.y += rng.uniform(-s.start_jitter, s.start_jitter);
   start.yaw += rng.uniform(-s.start_yaw_jitter, s.start_yaw_jitter);
 
-  sim::SimConfig sc;
-  sc.arena = cell.mixed ? mixed_arena() : sim::ArenaConfig::uniform(cell.terrain, kArenaSize);
+  sim::SimSettings sc;
+  sc.arena = cell.mixed ? mixed_arena() : sim::ArenaSettings::uniform(cell.terrain, kArenaSize);
   sim::Simulator simulator(sc);
 
   planning::RunSettings rs;
@@ -429,7 +429,7 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
           worker.pipeline->features(cam->render(simulator.ground_truth(), mix(key + 17)));
       rs.conditioning = Eigen::Map<const learning::Vector>(f.data(), static_cast<int>(f.size()));
     }
-    planning::ControllerConfig cc;
+    planning::ControllerSettings cc;
     const bool paper = cell.method.planner == "paper-rs";
     cc.mpc = paper ? paper_random_shooting() : s.mpc;
     if (s.smoke)
@@ -574,7 +574,7 @@ std::vector<CellSpec> suite_cells(const SuiteSettings& s) {
         for (const std::string& id : {std::string("diff"), std::string("joint")})
           cells.push_back({"latency", t, p, method(id), 0.0});
   if (wants(s, "mixed")) {
-    const sim::ArenaConfig arena = mixed_arena();
+    const sim::ArenaSettings arena = mixed_arena();
     for (planning::PathKind p :
          {planning::PathKind::kStraight, planning::PathKind::kLeft, planning::PathKind::kRight}) {
       const sim::StartState st = nominal_start(p);
@@ -586,7 +586,7 @@ std::vector<CellSpec> suite_cells(const SuiteSettings& s) {
   return cells;
 }
 
-sim::ArenaConfig mixed_arena() {
+sim::ArenaSettings mixed_arena() {
   const sim::Terrain order[] = {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam,
                                 sim::Terrain::kTurf, sim::Terrain::kGravel};
   constexpr int n = 8;
@@ -594,7 +594,7 @@ sim::ArenaConfig mixed_arena() {
   for (int iy = 0; iy < n; ++iy)
     for (int ix = 0; ix < n; ++ix)
       cells[static_cast<std::size_t>(iy * n + ix)] = order[(ix + iy) % 4];
-  return sim::ArenaConfig::patches(n, n, kArenaSize / n, std::move(cells));
+  return sim::ArenaSettings::patches(n, n, kArenaSize / n, std::move(cells));
 }
 
 SuiteResults run_suite(const SuiteSettings& settings, const Progress& progress) {

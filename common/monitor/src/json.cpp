@@ -144,7 +144,7 @@ std::string pose2(const roach::Pose2& p) {
 
 }  // namespace
 
-std::string to_json(const roach::MotorCommand& v, const JsonOptions&) {
+std::string to_json(const roach::MotorCommand& v, const JsonSettings&) {
   return Obj()
       .num("robot_id", v.robot_id())
       .num("sequence_number", v.sequence_number())
@@ -160,7 +160,7 @@ std::string to_json(const roach::MotorCommand& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::RobotTelemetry& v, const JsonOptions&) {
+std::string to_json(const roach::RobotTelemetry& v, const JsonSettings&) {
   return Obj()
       .num("robot_id", v.robot_id())
       .num("sample_index", v.sample_index())
@@ -199,7 +199,7 @@ std::string to_json(const roach::RobotTelemetry& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::RigidBodyPose& v, const JsonOptions&) {
+std::string to_json(const roach::RigidBodyPose& v, const JsonSettings&) {
   return Obj()
       .num("body_id", v.body_id())
       .str("name", v.name().to_string())
@@ -215,7 +215,7 @@ std::string to_json(const roach::RigidBodyPose& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::CameraImage& v, const JsonOptions& o) {
+std::string to_json(const roach::CameraImage& v, const JsonSettings& o) {
   Obj obj;
   obj.num("camera_id", v.camera_id())
       .num("frame_number", v.frame_number())
@@ -229,7 +229,7 @@ std::string to_json(const roach::CameraImage& v, const JsonOptions& o) {
   return obj.num("capture_time_ns", v.capture_time_ns()).done();
 }
 
-std::string to_json(const roach::TerrainFeatures& v, const JsonOptions&) {
+std::string to_json(const roach::TerrainFeatures& v, const JsonSettings&) {
   return Obj()
       .num("source_id", v.source_id())
       .num("frame_number", v.frame_number())
@@ -240,7 +240,7 @@ std::string to_json(const roach::TerrainFeatures& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::PathSpec& v, const JsonOptions&) {
+std::string to_json(const roach::PathSpec& v, const JsonSettings&) {
   const auto& w = v.weights();
   return Obj()
       .num("robot_id", v.robot_id())
@@ -259,7 +259,7 @@ std::string to_json(const roach::PathSpec& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::PlannerStatus& v, const JsonOptions&) {
+std::string to_json(const roach::PlannerStatus& v, const JsonSettings&) {
   const auto& c = v.predicted_cost();
   return Obj()
       .num("robot_id", v.robot_id())
@@ -291,7 +291,7 @@ std::string to_json(const roach::PlannerStatus& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::ServiceStatus& v, const JsonOptions&) {
+std::string to_json(const roach::ServiceStatus& v, const JsonSettings&) {
   return Obj()
       .str("service", v.service().to_string())
       .str("host", v.host().to_string())
@@ -307,7 +307,7 @@ std::string to_json(const roach::ServiceStatus& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::SimGroundTruth& v, const JsonOptions&) {
+std::string to_json(const roach::SimGroundTruth& v, const JsonSettings&) {
   return Obj()
       .num("robot_id", v.robot_id())
       .num("run", v.run())
@@ -326,7 +326,7 @@ std::string to_json(const roach::SimGroundTruth& v, const JsonOptions&) {
       .done();
 }
 
-std::string to_json(const roach::SimControl& v, const JsonOptions&) {
+std::string to_json(const roach::SimControl& v, const JsonSettings&) {
   return Obj()
       .num("robot_id", v.robot_id())
       .num("request_id", v.request_id())

@@ -133,7 +133,7 @@ struct Subscription {
 }  // namespace
 
 struct Monitor::Impl {
-  MonitorConfig config;
+  MonitorSettings config;
   DiscoveryGraph graph;
   GraphListener listener{graph};
   std::unique_ptr<dds::Participant> participant;
@@ -199,13 +199,13 @@ struct Monitor::Impl {
   }
 };
 
-Monitor::Monitor(MonitorConfig config) : impl_(std::make_unique<Impl>()) {
+Monitor::Monitor(MonitorSettings config) : impl_(std::make_unique<Impl>()) {
   for (const auto& t : config.topics) {
     if (find_topic(t) == nullptr)
       throw std::invalid_argument("unknown topic '" + t + "'");
   }
   impl_->config = std::move(config);
-  dds::ParticipantConfig pc = impl_->config.participant;
+  dds::ParticipantSettings pc = impl_->config.participant;
   pc.service = kMonitorService;
   pc.listener = &impl_->listener;
   pc.super_client = true;  // through a discovery server, see every participant

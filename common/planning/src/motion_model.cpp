@@ -25,7 +25,7 @@ const Eigen::VectorXf& MotionModel::spread() const {
 }
 
 LearnedMotionModel::LearnedMotionModel(const learning::DynamicsModel& model,
-                                       LearnedModelOptions options)
+                                       LearnedModelSettings options)
     : model_(model.clone()), options_(options) {
   if (model_->conditioning_dim() > 0) {
     conditioned_ = dynamic_cast<const learning::ConditionedModel*>(model_.get());
@@ -122,7 +122,7 @@ const char* ensemble_mode_name(EnsembleMode mode) {
 }
 
 EnsembleMotionModel::EnsembleMotionModel(const learning::Ensemble& ensemble, EnsembleMode mode,
-                                         LearnedModelOptions options)
+                                         LearnedModelSettings options)
     : mode_(mode) {
   if (ensemble.size() < 2)
     throw std::invalid_argument(

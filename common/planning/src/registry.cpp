@@ -6,7 +6,7 @@ namespace roachlab::planning {
 
 namespace {
 
-std::unique_ptr<MotionModel> motion_model(const ControllerConfig& c, const char* name) {
+std::unique_ptr<MotionModel> motion_model(const ControllerSettings& c, const char* name) {
   if (c.ensemble != nullptr) {
     if (c.ensemble->size() == 1)
       return std::make_unique<LearnedMotionModel>(c.ensemble->front(), c.model_options);
@@ -19,7 +19,7 @@ std::unique_ptr<MotionModel> motion_model(const ControllerConfig& c, const char*
 }
 
 template <const char* kName>
-std::unique_ptr<Controller> make_sampling(const ControllerConfig& c) {
+std::unique_ptr<Controller> make_sampling(const ControllerSettings& c) {
   return make_sampling_mpc(kName, motion_model(c, kName), c.mpc);
 }
 
@@ -27,13 +27,13 @@ constexpr char kRs[] = "rs";
 constexpr char kCem[] = "cem";
 constexpr char kMppi[] = "mppi";
 
-std::unique_ptr<Controller> make_diff(const ControllerConfig& c) {
+std::unique_ptr<Controller> make_diff(const ControllerSettings& c) {
   return std::make_unique<DifferentialDrive>(c.diff);
 }
-std::unique_ptr<Controller> make_explore(const ControllerConfig& c) {
+std::unique_ptr<Controller> make_explore(const ControllerSettings& c) {
   return std::make_unique<Explore>(c.explore);
 }
-std::unique_ptr<Controller> make_stop(const ControllerConfig&) {
+std::unique_ptr<Controller> make_stop(const ControllerSettings&) {
   return std::make_unique<StopController>();
 }
 
@@ -74,7 +74,7 @@ const ControllerEntry& controller_entry(const std::string& name) {
 }
 
 std::unique_ptr<Controller> make_controller(const std::string& name,
-                                            const ControllerConfig& config) {
+                                            const ControllerSettings& config) {
   return controller_entry(name).make(config);
 }
 

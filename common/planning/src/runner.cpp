@@ -67,7 +67,7 @@ std::int32_t setpoint_counts_per_ms(double rev_per_s) {
   return static_cast<std::int32_t>(std::lround(rev_per_s * sim::kCountsPerMsPerHz));
 }
 
-ArenaBounds arena_bounds(const sim::ArenaConfig& a) {
+ArenaBounds arena_bounds(const sim::ArenaSettings& a) {
   const double hx = 0.5 * a.nx * a.cell_size;
   const double hy = 0.5 * a.ny * a.cell_size;
   return {-hx, hx, -hy, hy};

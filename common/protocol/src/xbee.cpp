@@ -250,7 +250,7 @@ Result<std::vector<std::uint8_t>> encode_rx_packet16(const RxPacket16& packet, A
 // ---- Deframer
 // ------------------------------------------------------------------------------------
 
-Deframer::Deframer(DeframerConfig config) : config_(config) {
+Deframer::Deframer(DeframerSettings config) : config_(config) {
   config_.max_frame_length = std::clamp<std::size_t>(config_.max_frame_length, 1, kMaxLengthField);
   data_.reserve(config_.max_frame_length);
 }

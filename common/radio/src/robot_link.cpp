@@ -5,8 +5,8 @@
 
 namespace roachlab::radio {
 
-RobotLink::RobotLink(io::ByteStream& stream, LinkConfig config)
-    : stream_(stream), config_(config), deframer_(xbee::DeframerConfig{config.api_mode, 256}) {}
+RobotLink::RobotLink(io::ByteStream& stream, LinkSettings config)
+    : stream_(stream), config_(config), deframer_(xbee::DeframerSettings{config.api_mode, 256}) {}
 
 void RobotLink::write_command(const robot::Command& command) {
   auto payload = robot::encode_command(command);

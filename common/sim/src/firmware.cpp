@@ -16,7 +16,7 @@ void CrankPid::rebase(std::int32_t position) {
 }
 
 std::int16_t CrankPid::tick(std::int32_t setpoint, std::int32_t measured,
-                            const FirmwareConfig& cfg) {
+                            const FirmwareSettings& cfg) {
   // Wrapping int32 arithmetic as on the dsPIC (through uint32 to stay defined behaviour).
   reference_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(reference_) +
                                          static_cast<std::uint32_t>(setpoint));
@@ -52,7 +52,7 @@ std::int16_t CrankPid::tick(std::int32_t setpoint, std::int32_t measured,
   return static_cast<std::int16_t>(std::lround(sat));
 }
 
-void Battery::reset(const BatteryParams& p, double charge) {
+void Battery::reset(const BatterySettings& p, double charge) {
   p_ = p;
   charge_ = std::clamp(charge, 0.0, 1.0);
 }

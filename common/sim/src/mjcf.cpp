@@ -22,7 +22,7 @@ struct Xml {
   }
 };
 
-void terrain_contact_attrs(std::ostringstream& s, const TerrainParams& p) {
+void terrain_contact_attrs(std::ostringstream& s, const TerrainSettings& p) {
   s << " priority=\"1\" friction=\"" << p.friction << " 0.005 0.0001\" solref=\""
     << p.solref_timeconst << ' ' << p.solref_dampratio << "\" solimp=\"" << p.solimp_d0 << ' '
     << p.solimp_dwidth << ' ' << p.solimp_width << "\"";
@@ -44,8 +44,8 @@ const char* terrain_rgba(Terrain t) {
 
 // One leg: a hinge at the hip (axis +y: positive rotation walks forward) carrying three toe
 // spheres on an arc of radius leg_radius; `phase` rotates the toes (0: pointing down at q = 0).
-void leg(std::ostringstream& s, const RobotParams& r, const char* name, double x, double y,
-         double phase, bool actuated, const MotorParams& motor) {
+void leg(std::ostringstream& s, const RobotSettings& r, const char* name, double x, double y,
+         double phase, bool actuated, const MotorSettings& motor) {
   s << "      <body name=\"" << name << "\" pos=\"" << x << ' ' << y << ' ' << r.hip_z << "\">\n";
   const double m = r.leg_mass;
   const double i_spin = m * r.leg_radius * r.leg_radius / 3.0;
@@ -76,9 +76,9 @@ void leg(std::ostringstream& s, const RobotParams& r, const char* name, double x
 
 }  // namespace
 
-std::string build_mjcf(const SimConfig& cfg) {
-  const ArenaConfig& a = cfg.arena;
-  const RobotParams& r = cfg.robot;
+std::string build_mjcf(const SimSettings& cfg) {
+  const ArenaSettings& a = cfg.arena;
+  const RobotSettings& r = cfg.robot;
   Xml x;
   std::ostringstream& s = x.s;
   s << "<mujoco model=\"velociroach\">\n";
@@ -96,7 +96,7 @@ std::string build_mjcf(const SimConfig& cfg) {
     if (a.cells[i] != Terrain::kGravel) {
       continue;
     }
-    const TerrainParams& p = a.params[static_cast<std::size_t>(Terrain::kGravel)];
+    const TerrainSettings& p = a.params[static_cast<std::size_t>(Terrain::kGravel)];
     const int n = static_cast<int>(std::ceil(a.cell_size / p.roughness_grid)) + 1;
     const double top = std::max(p.roughness * (1.0 + p.variation), 1e-4);
     s << "    <hfield name=\"" << detail::hfield_name(static_cast<int>(i)) << "\" nrow=\"" << n
@@ -108,7 +108,7 @@ std::string build_mjcf(const SimConfig& cfg) {
   s << "  <worldbody>\n";
   for (std::size_t i = 0; i < a.cells.size(); ++i) {
     const Terrain t = a.cells[i];
-    const TerrainParams& p = a.params[static_cast<std::size_t>(t)];
+    const TerrainSettings& p = a.params[static_cast<std::size_t>(t)];
     double cx = 0.0;
     double cy = 0.0;
     a.cell_center(static_cast<int>(i), &cx, &cy);

@@ -77,7 +77,7 @@ double rad_to_counts(double rad) {
 }
 
 struct Simulator::Impl {
-  SimConfig cfg;
+  SimSettings cfg;
   std::string xml;
   mjModel* m = nullptr;
   mjData* d = nullptr;
@@ -122,15 +122,15 @@ struct Simulator::Impl {
   bool diverged = false;
   RobotTelemetry telem{};
 
-  explicit Impl(const SimConfig& c) : cfg(c) {
+  explicit Impl(const SimSettings& c) : cfg(c) {
     cfg.arena.validate();
     const double ratio = kTick / cfg.timestep;
     substeps = static_cast<int>(std::lround(ratio));
     if (!(cfg.timestep > 0.0) || substeps < 1 || std::abs(ratio - substeps) > 1e-9) {
-      throw std::invalid_argument("SimConfig: timestep must divide 1 ms");
+      throw std::invalid_argument("SimSettings: timestep must divide 1 ms");
     }
     if (cfg.firmware.pwm_limit <= 0 || cfg.firmware.pwm_limit > kPwmFullScale) {
-      throw std::invalid_argument("SimConfig: pwm_limit must be in 1..4000");
+      throw std::invalid_argument("SimSettings: pwm_limit must be in 1..4000");
     }
     pid[0].set_gains(cfg.firmware.left);
     pid[1].set_gains(cfg.firmware.right);
@@ -278,7 +278,7 @@ struct Simulator::Impl {
     rng.seed(seed);
     // Terrain draws (every terrain drawn, in a fixed order, whatever the arena holds).
     for (int t = 0; t < kTerrainCount; ++t) {
-      const TerrainParams& p = cfg.arena.params[static_cast<std::size_t>(t)];
+      const TerrainSettings& p = cfg.arena.params[static_cast<std::size_t>(t)];
       const double v = cfg.terrain_variation ? p.variation : 0.0;
       ActiveTerrain& at = active[static_cast<std::size_t>(t)];
       at.terrain = static_cast<Terrain>(t);
@@ -305,7 +305,7 @@ struct Simulator::Impl {
           cfg.motor.efficiency * motor_k[s] * motor_k[s] / motor_r[s] + cfg.motor.viscous;
     }
     battery.reset(cfg.battery, rng.uniform(cfg.battery.charge_min, cfg.battery.charge_max));
-    const NoiseParams& nz = cfg.noise;
+    const NoiseSettings& nz = cfg.noise;
     for (int a = 0; a < 3; ++a) {
       gyro_bias[a] = nz.enabled ? nz.gyro_bias_lsb * rng.normal() : 0.0;
       accel_bias[a] = nz.enabled ? nz.accel_bias_lsb * rng.normal() : 0.0;
@@ -313,7 +313,7 @@ struct Simulator::Impl {
 
     // Pose: standing on the front/rear left + middle right tripod, legs vertical.
     mj_resetData(m, d);
-    const RobotParams& r = cfg.robot;
+    const RobotSettings& r = cfg.robot;
     double ground = 0.0;
     for (int i = -1; i <= 1; ++i) {
       for (int j = -1; j <= 1; ++j) {
@@ -408,7 +408,7 @@ struct Simulator::Impl {
       d->ctrl[actuator[s]] = cfg.motor.efficiency * motor_k[s] * df * v_batt / motor_r[s];
     }
     battery.drain(std::max(0.0, supply), kTick);
-    const RobotParams& rp = cfg.robot;
+    const RobotSettings& rp = cfg.robot;
     if (rp.yaw_disturbance > 0.0) {
       const double a = kTick / rp.yaw_disturbance_tau;
       yaw_disturbance +=
@@ -417,7 +417,7 @@ struct Simulator::Impl {
     // The drift torque of the terrain under the torso (arena params: nominal, per terrain).
     const mjtNum* q = d->qpos + root_qpos;
     const mjtNum* v = d->qvel + root_dof;  // free joint: world-frame linear velocity first
-    const TerrainParams& under =
+    const TerrainSettings& under =
         cfg.arena.params[static_cast<std::size_t>(cfg.arena.terrain_at(q[0], q[1]))];
     const double speed = std::hypot(v[0], v[1]);
     const double brush = under.brush_force / std::max(speed, kBrushFullSpeed);
@@ -465,7 +465,7 @@ struct Simulator::Impl {
   }
 
   void sample_telemetry() {
-    const NoiseParams& nz = cfg.noise;
+    const NoiseSettings& nz = cfg.noise;
     const bool noisy = nz.enabled;
     auto noise = [&](double sd) { return noisy && sd > 0.0 ? sd * rng.normal() : 0.0; };
     RobotTelemetry& t = telem;
@@ -531,7 +531,7 @@ struct Simulator::Impl {
   }
 };
 
-Simulator::Simulator(const SimConfig& cfg) : impl_(std::make_unique<Impl>(cfg)) {
+Simulator::Simulator(const SimSettings& cfg) : impl_(std::make_unique<Impl>(cfg)) {
   impl_->reset(0, StartState{});
 }
 Simulator::~Simulator() = default;
@@ -620,7 +620,7 @@ DriveMode Simulator::mode() const {
 std::array<std::int32_t, 2> Simulator::setpoint() const {
   return {impl_->setpoint[0], impl_->setpoint[1]};
 }
-const SimConfig& Simulator::config() const {
+const SimSettings& Simulator::config() const {
   return impl_->cfg;
 }
 std::array<ActiveTerrain, kTerrainCount> Simulator::active_terrains() const {

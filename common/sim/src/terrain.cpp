@@ -32,8 +32,8 @@ bool terrain_from_name(const std::string& name, Terrain* out) {
   return false;
 }
 
-TerrainParams default_terrain_params(Terrain t) {
-  TerrainParams p;
+TerrainSettings default_terrain_params(Terrain t) {
+  TerrainSettings p;
   switch (t) {
     case Terrain::kCarpet:  // grippy, slightly compliant pile
       p.friction = 1.0;
@@ -88,8 +88,8 @@ TerrainParams default_terrain_params(Terrain t) {
   return p;
 }
 
-ArenaConfig ArenaConfig::uniform(Terrain t, double size) {
-  ArenaConfig a;
+ArenaSettings ArenaSettings::uniform(Terrain t, double size) {
+  ArenaSettings a;
   a.nx = 1;
   a.ny = 1;
   a.cell_size = size;
@@ -97,8 +97,8 @@ ArenaConfig ArenaConfig::uniform(Terrain t, double size) {
   return a;
 }
 
-ArenaConfig ArenaConfig::patches(int nx, int ny, double cell_size, std::vector<Terrain> cells) {
-  ArenaConfig a;
+ArenaSettings ArenaSettings::patches(int nx, int ny, double cell_size, std::vector<Terrain> cells) {
+  ArenaSettings a;
   a.nx = nx;
   a.ny = ny;
   a.cell_size = cell_size;
@@ -107,28 +107,28 @@ ArenaConfig ArenaConfig::patches(int nx, int ny, double cell_size, std::vector<T
   return a;
 }
 
-void ArenaConfig::validate() const {
+void ArenaSettings::validate() const {
   if (nx < 1 || ny < 1 || nx > 64 || ny > 64) {
-    throw std::invalid_argument("ArenaConfig: nx, ny must be in 1..64");
+    throw std::invalid_argument("ArenaSettings: nx, ny must be in 1..64");
   }
   if (!(cell_size > 0.05) || !(cell_size < 100.0)) {
-    throw std::invalid_argument("ArenaConfig: cell_size must be in (0.05, 100) m");
+    throw std::invalid_argument("ArenaSettings: cell_size must be in (0.05, 100) m");
   }
   if (cells.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
-    throw std::invalid_argument("ArenaConfig: cells must have nx*ny entries");
+    throw std::invalid_argument("ArenaSettings: cells must have nx*ny entries");
   }
   if (params.size() != static_cast<std::size_t>(kTerrainCount)) {
-    throw std::invalid_argument("ArenaConfig: params must have one entry per terrain");
+    throw std::invalid_argument("ArenaSettings: params must have one entry per terrain");
   }
   for (const auto& p : params) {
     if (!(p.friction > 0.0) || !(p.solref_timeconst > 0.0) || p.roughness < 0.0 ||
         !(p.roughness_grid > 0.001) || p.variation < 0.0 || p.variation >= 1.0) {
-      throw std::invalid_argument("ArenaConfig: terrain parameter out of range");
+      throw std::invalid_argument("ArenaSettings: terrain parameter out of range");
     }
   }
 }
 
-int ArenaConfig::cell_index(double x, double y) const {
+int ArenaSettings::cell_index(double x, double y) const {
   const double x0 = -0.5 * nx * cell_size;
   const double y0 = -0.5 * ny * cell_size;
   int ix = static_cast<int>(std::floor((x - x0) / cell_size));
@@ -138,14 +138,14 @@ int ArenaConfig::cell_index(double x, double y) const {
   return iy * nx + ix;
 }
 
-void ArenaConfig::cell_center(int index, double* x, double* y) const {
+void ArenaSettings::cell_center(int index, double* x, double* y) const {
   const int ix = index % nx;
   const int iy = index / nx;
   *x = (-0.5 * nx + ix + 0.5) * cell_size;
   *y = (-0.5 * ny + iy + 0.5) * cell_size;
 }
 
-Terrain ArenaConfig::terrain_at(double x, double y) const {
+Terrain ArenaSettings::terrain_at(double x, double y) const {
   return cells[static_cast<std::size_t>(cell_index(x, y))];
 }
 

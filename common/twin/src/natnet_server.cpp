@@ -7,7 +7,7 @@ namespace roachlab::twin {
 
 namespace natnet = protocol::natnet;
 
-NatnetServer::NatnetServer(NatnetServerConfig config)
+NatnetServer::NatnetServer(NatnetServerSettings config)
     : config_(std::move(config)),
       command_(config_.address, config_.command_port),
       data_(config_.address, 0),

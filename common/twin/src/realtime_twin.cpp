@@ -4,7 +4,7 @@
 
 namespace roachlab::twin {
 
-RealtimeTwin::RealtimeTwin(TwinConfig config)
+RealtimeTwin::RealtimeTwin(TwinSettings config)
     : config_(std::move(config)),
       pty_(config_.radio_link),
       sim_(std::make_unique<sim::Simulator>(config_.sim)) {

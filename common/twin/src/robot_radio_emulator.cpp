@@ -6,10 +6,10 @@
 
 namespace roachlab::twin {
 
-RobotRadioEmulator::RobotRadioEmulator(RobotBackend& backend, RadioEmulatorConfig config)
+RobotRadioEmulator::RobotRadioEmulator(RobotBackend& backend, RadioEmulatorSettings config)
     : backend_(backend),
       config_(config),
-      deframer_(xbee::DeframerConfig{config.api_mode, 256}),
+      deframer_(xbee::DeframerSettings{config.api_mode, 256}),
       rng_(config.seed) {}
 
 void RobotRadioEmulator::receive(const std::uint8_t* data, std::size_t size,

@@ -92,7 +92,7 @@ cv::Mat make_terrain_texture(sim::Terrain terrain, std::uint32_t seed) {
   return cv::Mat(N, N, CV_8UC3, cv::Scalar(128, 128, 128));
 }
 
-TerrainCamera::TerrainCamera(sim::ArenaConfig arena, CameraConfig config)
+TerrainCamera::TerrainCamera(sim::ArenaSettings arena, CameraSettings config)
     : arena_(std::move(arena)), config_(config) {
   for (int t = 0; t < sim::kTerrainCount; ++t) {
     textures_[t] = make_terrain_texture(static_cast<sim::Terrain>(t), config_.texture_seed);

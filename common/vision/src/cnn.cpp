@@ -44,7 +44,7 @@ cv::Mat OnnxModel::forward(const cv::Mat& input, const std::string& output_layer
   return forward({{std::string(), input}}, output_layer);
 }
 
-CnnExtractor::CnnExtractor(CnnOptions options)
+CnnExtractor::CnnExtractor(CnnSettings options)
     : options_(std::move(options)), model_(options_.model_path) {
   if (options_.input_width < 1 || options_.input_height < 1 || options_.input_width > 4096 ||
       options_.input_height > 4096) {

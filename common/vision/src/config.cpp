@@ -177,8 +177,8 @@ class Parser {
 
 }  // namespace
 
-VisionConfig default_config(const std::string& extractor) {
-  VisionConfig c;
+VisionSettings default_config(const std::string& extractor) {
+  VisionSettings c;
   if (extractor == "texture") {
     c.extractor = "texture";
     c.standardise_raw = true;
@@ -191,7 +191,7 @@ VisionConfig default_config(const std::string& extractor) {
   return c;
 }
 
-void validate(const VisionConfig& c, const std::string& origin) {
+void validate(const VisionSettings& c, const std::string& origin) {
   auto fail = [&](const std::string& what) { throw ConfigError(origin + ": " + what); };
   if (c.extractor != "texture" && c.extractor != "cnn") {
     fail("extractor: unknown extractor '" + c.extractor + "' (expected texture or cnn)");
@@ -251,7 +251,7 @@ void validate(const VisionConfig& c, const std::string& origin) {
   }
 }
 
-std::string to_text(const VisionConfig& c) {
+std::string to_text(const VisionSettings& c) {
   validate(c, "to_text");
   for (const std::string* s : {&c.cnn.model_path, &c.cnn.output_layer}) {
     if (s->find_first_of("\n\r") != std::string::npos || trim(*s) != *s) {
@@ -295,8 +295,8 @@ std::string to_text(const VisionConfig& c) {
   return o.str();
 }
 
-VisionConfig parse_config(const std::string& text, const std::string& origin,
-                          const std::string& base_dir) {
+VisionSettings parse_config(const std::string& text, const std::string& origin,
+                            const std::string& base_dir) {
   std::map<std::string, Entry> entries;
   Parser p(origin, entries);
   std::istringstream in(text);
@@ -344,7 +344,7 @@ VisionConfig parse_config(const std::string& text, const std::string& origin,
     p.fail(0, "empty file: not a roachlab vision feature file");
   }
 
-  VisionConfig c;
+  VisionSettings c;
   c.extractor = p.require("extractor").value;
   if (c.extractor != "texture" && c.extractor != "cnn") {
     p.fail(entries["extractor"].line,
@@ -414,7 +414,7 @@ VisionConfig parse_config(const std::string& text, const std::string& origin,
   return c;
 }
 
-void save_config(const VisionConfig& config, const std::string& path) {
+void save_config(const VisionSettings& config, const std::string& path) {
   const std::string text = to_text(config);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) {
@@ -427,7 +427,7 @@ void save_config(const VisionConfig& config, const std::string& path) {
   }
 }
 
-VisionConfig load_config(const std::string& path) {
+VisionSettings load_config(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw ConfigError(path + ": cannot open vision feature file");

@@ -43,7 +43,7 @@ cv::Mat resize_to(const cv::Mat& image, int width, int height) {
   return out;
 }
 
-std::unique_ptr<FeatureExtractor> make_extractor(const VisionConfig& config) {
+std::unique_ptr<FeatureExtractor> make_extractor(const VisionSettings& config) {
   if (config.extractor == "texture") {
     return std::make_unique<TextureExtractor>(config.texture);
   }

@@ -4,7 +4,7 @@
 
 namespace roachlab::vision {
 
-FeaturePipeline::FeaturePipeline(VisionConfig config) : config_(std::move(config)) {
+FeaturePipeline::FeaturePipeline(VisionSettings config) : config_(std::move(config)) {
   validate(config_, "feature pipeline");
   extractor_ = make_extractor(config_);
   if (config_.fitted() && config_.raw_dim != extractor_->dim()) {

@@ -101,7 +101,7 @@ void lbp_histogram(const cv::Mat& img, const std::array<std::uint8_t, 256>& tabl
 
 }  // namespace
 
-TextureExtractor::TextureExtractor(TextureOptions options) : options_(options) {
+TextureExtractor::TextureExtractor(TextureSettings options) : options_(options) {
   if (options_.width < 16 || options_.height < 16 || options_.width > 4096 ||
       options_.height > 4096) {
     throw std::invalid_argument("texture input size must be within 16..4096 pixels, got " +

@@ -149,8 +149,8 @@ int ServiceApp::run(const std::function<int()>& body) {
   }
 }
 
-dds::ParticipantConfig ServiceApp::participant_config() const {
-  dds::ParticipantConfig cfg;
+dds::ParticipantSettings ServiceApp::participant_config() const {
+  dds::ParticipantSettings cfg;
   cfg.service = service_;
   cfg.host = host_;
   cfg.domain_id = domain_id_;

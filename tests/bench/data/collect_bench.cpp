@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   data::CollectionSettings cs;
-  cs.sim.arena = sim::ArenaConfig::uniform(t);
+  cs.sim.arena = sim::ArenaSettings::uniform(t);
   cs.rollouts = rollouts;
   cs.threads = threads;
   std::optional<data::DatasetWriter> writer;

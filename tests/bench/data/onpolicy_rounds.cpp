@@ -59,8 +59,8 @@ planning::RunResult mpc_run(const learning::DynamicsModel& model, sim::Terrain t
                             planning::PathKind kind, std::uint64_t seed, int max_steps) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
-  sim::SimConfig sc;
-  sc.arena = sim::ArenaConfig::uniform(terrain);
+  sim::SimSettings sc;
+  sc.arena = sim::ArenaSettings::uniform(terrain);
   sim::Simulator simulator(sc);
   planning::RunSettings rs;
   rs.sim_seed = seed;
@@ -69,7 +69,7 @@ planning::RunResult mpc_run(const learning::DynamicsModel& model, sim::Terrain t
   rs.start = {u(rng), u(rng), u(rng)};
   const planning::Task task =
       planning::make_task(kind, planning::Pose2{rs.start.x, rs.start.y, rs.start.yaw});
-  planning::ControllerConfig cc;
+  planning::ControllerSettings cc;
   cc.mpc = planning::tuned_mpc_settings(planning::kDefaultPlanner);
   cc.mpc.seed = seed;
   cc.model = &model;
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   const auto t_all = std::chrono::steady_clock::now();
 
   data::CollectionSettings cs;
-  cs.sim.arena = sim::ArenaConfig::uniform(terrain);
+  cs.sim.arena = sim::ArenaSettings::uniform(terrain);
   cs.rollouts = static_cast<std::size_t>(o.rollouts);
   cs.seed = o.seed;
   cs.threads = o.threads;

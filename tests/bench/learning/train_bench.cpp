@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  roachlab::learning::test::SyntheticOptions opt;
+  roachlab::learning::test::SyntheticSettings opt;
   opt.rollouts = rollouts;
   opt.noise = 0.002;
   const TrainingData data = roachlab::learning::test::make_synthetic_data(opt);

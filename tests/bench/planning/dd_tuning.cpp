@@ -78,8 +78,8 @@ int main(int argc, char** argv) {
   }
   std::vector<std::unique_ptr<sim::Simulator>> sims;
   for (sim::Terrain t : terrains) {
-    sim::SimConfig cfg;
-    cfg.arena = sim::ArenaConfig::uniform(t);
+    sim::SimSettings cfg;
+    cfg.arena = sim::ArenaSettings::uniform(t);
     sims.push_back(std::make_unique<sim::Simulator>(cfg));
   }
   planning::RunSettings rs;

@@ -46,7 +46,7 @@ void BM_PlanStep(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const bool fold = st.range(1) != 0;
   const bool fix_first = st.range(2) != 0;
-  planning::LearnedModelOptions mo;
+  planning::LearnedModelSettings mo;
   mo.fold = fold;
   mo.threads = 1;
   planning::MpcSettings ms;
@@ -83,7 +83,7 @@ const learning::PlainModel& plain_model() {
 void BM_PlanStepChunked(benchmark::State& st) {
   const bool plain = st.range(0) != 0;
   const int chunk = static_cast<int>(st.range(1));
-  planning::LearnedModelOptions mo;
+  planning::LearnedModelSettings mo;
   mo.threads = 1;
   planning::MpcSettings ms;
   ms.samples = 500;
@@ -126,7 +126,7 @@ void BM_Planner(benchmark::State& st) {
   const bool plain = st.range(1) != 0;
   const int horizon = static_cast<int>(st.range(2));
   const int total = static_cast<int>(st.range(3));
-  planning::LearnedModelOptions mo;
+  planning::LearnedModelSettings mo;
   mo.threads = static_cast<int>(st.range(4));
   planning::MpcSettings ms;
   ms.horizon = horizon;

@@ -10,8 +10,8 @@ namespace rs = roachlab::sim;
 namespace {
 
 void run(benchmark::State& state, rs::Terrain terrain) {
-  rs::SimConfig cfg;
-  cfg.arena = rs::ArenaConfig::uniform(terrain);
+  rs::SimSettings cfg;
+  cfg.arena = rs::ArenaSettings::uniform(terrain);
   rs::Simulator sim(cfg);
   sim.reset(7);
   std::uint64_t step = 0;

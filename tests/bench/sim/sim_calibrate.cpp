@@ -205,10 +205,10 @@ struct Uniform {  // the policy's own random stream (xorshift)
   double in(double lo, double hi) { return lo + (hi - lo) * next(); }
 };
 
-std::vector<Transition> run_terrain(rs::Terrain t, const rs::SimConfig& base, int rollouts,
+std::vector<Transition> run_terrain(rs::Terrain t, const rs::SimSettings& base, int rollouts,
                                     std::uint64_t seed, double command_delay) {
   const Real& real = real_for(t);
-  rs::SimConfig cfg = base;
+  rs::SimSettings cfg = base;
   cfg.arena.cells = {t};
   cfg.arena.nx = cfg.arena.ny = 1;
   rs::Simulator sim(cfg);
@@ -572,7 +572,7 @@ std::string psd_line(const rd::YawSpectrum& s) {
   return out;
 }
 
-void report_new_cells(rs::Terrain t, const rs::SimConfig& base, const LabLogs& lab, int rollouts,
+void report_new_cells(rs::Terrain t, const rs::SimSettings& base, const LabLogs& lab, int rollouts,
                       std::uint64_t seed, double command_delay, Score* total) {
   const std::string terrain = rs::terrain_name(t);
   g_cell_terrain = terrain;
@@ -701,7 +701,7 @@ void print_transfer_matrix(const char* what, const rd::TransferResult& t,
   }
 }
 
-void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimConfig& base,
+void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimSettings& base,
                      const LabLogs& lab, std::uint64_t seed, int epochs, double command_delay,
                      Score* total) {
   std::vector<std::int32_t> labels;
@@ -791,7 +791,7 @@ void report_transfer(const std::vector<rs::Terrain>& terrains, const rs::SimConf
   total->out += sc.out;
 }
 
-bool apply_setting(rs::SimConfig* c, const std::string& kv) {
+bool apply_setting(rs::SimSettings* c, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos)
     return false;
@@ -865,8 +865,8 @@ bool apply_setting(rs::SimConfig* c, const std::string& kv) {
 }
 
 // Steady state: both sides held at one setpoint for 3 s; mean over the last 2 s.
-void sweep(rs::Terrain t, const rs::SimConfig& base, std::uint64_t seed) {
-  rs::SimConfig cfg = base;
+void sweep(rs::Terrain t, const rs::SimSettings& base, std::uint64_t seed) {
+  rs::SimSettings cfg = base;
   cfg.arena.cells = {t};
   cfg.arena.nx = cfg.arena.ny = 1;
   rs::Simulator sim(cfg);
@@ -914,7 +914,7 @@ int main(int argc, char** argv) {
   int rollouts = 60;
   std::uint64_t seed = 1;
   std::string which = "all";
-  rs::SimConfig cfg;
+  rs::SimSettings cfg;
   bool do_sweep = false;
   std::string cells = "all";
   bool do_transfer = false;

@@ -85,7 +85,7 @@ BENCHMARK(BM_TexturePipeline640)->Unit(benchmark::kMillisecond);
 
 void BM_CnnConv2d(benchmark::State& state) {
   cv::setNumThreads(1);
-  CnnOptions o;
+  CnnSettings o;
   o.model_path = (kOnnx / "pytorch-converted/test_Conv2d/model.onnx").string();
   o.input_width = 5;
   o.input_height = 7;

@@ -100,7 +100,7 @@ TEST(DataTelemetryToSample, UnwrapsCountersAndScales) {
 
 TEST(DataCollection, LockstepRolloutsAreConsistentAndThreadIndependent) {
   data::CollectionSettings cs;
-  cs.sim.arena = sim::ArenaConfig::uniform(sim::Terrain::kStyrofoam);
+  cs.sim.arena = sim::ArenaSettings::uniform(sim::Terrain::kStyrofoam);
   cs.rollouts = 6;
   cs.steps = 30;
   cs.seed = 11;
@@ -280,13 +280,13 @@ TEST(DataCollection, AppendRunAddsAClosedLoopRunAsOneRollout) {
   // The differential drive along the straight path for 12 steps in the lockstep simulator: the
   // run becomes rollout 7 with one row per state, the decided action on each row, every pair of
   // rows a transition.
-  sim::SimConfig sc;
+  sim::SimSettings sc;
   sim::Simulator simulator(sc);
   planning::RunSettings rs;
   rs.max_steps = 12;
   rs.sim_seed = 3;
   const planning::Task task = planning::make_task(planning::PathKind::kStraight);
-  const auto controller = planning::make_controller("diff", planning::ControllerConfig{});
+  const auto controller = planning::make_controller("diff", planning::ControllerSettings{});
   const planning::RunResult run = planning::run_closed_loop(simulator, *controller, task, rs);
   ASSERT_EQ(run.steps, 12);
   data::Dataset ds;

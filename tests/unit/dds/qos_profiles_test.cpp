@@ -11,10 +11,10 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 using roachlab::dds::DdsError;
 using roachlab::dds::Participant;
-using roachlab::dds::ParticipantConfig;
+using roachlab::dds::ParticipantSettings;
 
-ParticipantConfig config(const std::string& transport = "loopback") {
-  ParticipantConfig cfg;
+ParticipantSettings config(const std::string& transport = "loopback") {
+  ParticipantSettings cfg;
   cfg.service = "qos_test";
   cfg.host = "test";
   cfg.domain_id = 70;
@@ -130,7 +130,7 @@ TEST(QosProfilesAll, UnknownTransportIsAClearError) {
 }
 
 TEST(QosProfilesAll, MissingQosFileAndBadDomainAreClearErrors) {
-  ParticipantConfig cfg = config();
+  ParticipantSettings cfg = config();
   cfg.qos_file = "/nonexistent/roachlab_qos.xml";
   try {
     Participant p(cfg);

@@ -62,7 +62,7 @@ TEST(ExperimentsCells, DefaultSuiteHasEveryCellOfThePaper) {
 }
 
 TEST(ExperimentsMixed, EveryPathCrossesTerrainBoundariesInThePatchArena) {
-  const roachlab::sim::ArenaConfig a = ex::mixed_arena();
+  const roachlab::sim::ArenaSettings a = ex::mixed_arena();
   ASSERT_NO_THROW(a.validate());
   std::set<roachlab::sim::Terrain> seen(a.cells.begin(), a.cells.end());
   EXPECT_EQ(seen.size(), 4u);

@@ -148,7 +148,7 @@ TEST(LearningEnsemble, EveryCorruptionIsAModelFormatError) {
 }
 
 TEST(LearningEnsemble, BootstrapDrawsWholeRolloutsWithFreshIdsAndKeepsTheHeldOut) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 12;
   o.steps = 6;
   const TrainingData d = test::make_synthetic_data(o);
@@ -212,7 +212,7 @@ TEST(LearningEnsemble, ExplicitValidationRolloutsAreTheSplit) {
 }
 
 TEST(LearningEnsemble, MembersShareTheSplitDifferAndTheMeanBeatsTheirAverage) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 40;
   o.steps = 25;
   o.noise = 0.002;

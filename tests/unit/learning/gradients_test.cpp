@@ -292,7 +292,7 @@ void check_multistep_gradients(DynamicsModel& model, const TrainingData& d, int 
 }
 
 TEST(LearningGradients, MultiStepLossPlainMatchesFiniteDifferences) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 3;
   o.steps = 6;
   const TrainingData d = test::make_synthetic_data(o);
@@ -306,7 +306,7 @@ TEST(LearningGradients, MultiStepLossPlainMatchesFiniteDifferences) {
 }
 
 TEST(LearningGradients, MultiStepLossOneHotMatchesFiniteDifferences) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 4;
   o.steps = 5;
   o.terrains = 4;
@@ -321,7 +321,7 @@ TEST(LearningGradients, MultiStepLossOneHotMatchesFiniteDifferences) {
 TEST(LearningGradients, MultiStepLossHeadingFrameMatchesFiniteDifferences) {
   // The heading frame rotates the inputs and the predicted changes with the predicted heading:
   // the gradient flows through both rotations.
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 3;
   o.steps = 6;
   const TrainingData d = test::make_synthetic_data(o);
@@ -340,14 +340,14 @@ TEST(LearningGradients, MultiStepLossHeadingFrameMatchesFiniteDifferences) {
   test::randomize(im, 25);
   for (auto& l : im.layers())
     l.bias.array() += 0.05f;
-  test::SyntheticOptions o4 = o;
+  test::SyntheticSettings o4 = o;
   o4.terrains = 4;
   check_multistep_gradients(im, test::make_synthetic_data(o4), 3);
 }
 
 // k = 1 is the one-step loss: the same value and gradient as loss_and_gradient on every sample.
 TEST(LearningGradients, MultiStepWithOneStepIsTheOneStepLoss) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 5;
   o.steps = 8;
   const TrainingData d = test::make_synthetic_data(o);

@@ -14,7 +14,7 @@
 
 namespace roachlab::learning::test {
 
-struct SyntheticOptions {
+struct SyntheticSettings {
   int rollouts = 200;
   int steps = 50;      // samples per rollout
   int terrains = 1;    // > 1: rollout r runs on terrain r % terrains
@@ -80,7 +80,7 @@ inline Eigen::VectorXf synthetic_step(const Eigen::VectorXf& s, double a_left, d
 }
 
 // Random-action rollouts; conditioning = one-hot of the terrain (4 rows) when terrains > 1.
-inline TrainingData make_synthetic_data(const SyntheticOptions& o) {
+inline TrainingData make_synthetic_data(const SyntheticSettings& o) {
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> act(0.0, 20.0);  // leg-speed setpoints (rad/s)
   std::uniform_real_distribution<double> ang(-3.14159, 3.14159);

@@ -14,7 +14,7 @@ namespace roachlab::learning {
 namespace {
 
 TrainingData small_data(int rollouts = 60, int terrains = 1) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = rollouts;
   o.terrains = terrains;
   return test::make_synthetic_data(o);
@@ -302,7 +302,7 @@ TrainingData rollouts_of(const TrainingData& d, const std::vector<std::int64_t>&
 // regresses on noisy inputs and its errors compound; training on the k-step loss gives the lower
 // k-step error on held-out rollouts, for the same epochs and data (measured: 0.299 against 0.343).
 TEST(LearningTraining, MultiStepLossLowersTheKStepErrorOnHeldOutRollouts) {
-  test::SyntheticOptions o;
+  test::SyntheticSettings o;
   o.rollouts = 80;
   o.observation_noise = 0.02;
   const TrainingData data = test::make_synthetic_data(o);

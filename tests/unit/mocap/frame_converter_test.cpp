@@ -13,7 +13,7 @@
 namespace {
 
 namespace natnet = roachlab::protocol::natnet;
-using roachlab::mocap::ConverterConfig;
+using roachlab::mocap::ConverterSettings;
 using roachlab::mocap::FrameConverter;
 using roachlab::mocap::UpAxis;
 
@@ -44,7 +44,7 @@ natnet::ModelDef real_model() {
 }
 
 TEST(FrameConverter, RealMotiveFrameInTheZUpWorld) {
-  ConverterConfig cfg;
+  ConverterSettings cfg;
   cfg.up = UpAxis::kY;
   cfg.clock_frequency_hz = 3312787.0;  // from the real SERVERINFO capture
   FrameConverter conv(cfg);
@@ -142,7 +142,7 @@ TEST(FrameConverter, CountsFrameGapsAndReordering) {
 }
 
 TEST(FrameConverter, OnlyConfiguredBodiesArePublished) {
-  ConverterConfig cfg;
+  ConverterSettings cfg;
   cfg.body_ids = {7};
   FrameConverter conv(cfg);
   natnet::FrameOfData f;

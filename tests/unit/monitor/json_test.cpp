@@ -72,7 +72,7 @@ TEST(Json, CameraImagePrintsTheByteCountUnlessFull) {
   EXPECT_EQ(brief.at("data_bytes").as_number("n"), 8);
   EXPECT_EQ(brief.find("data"), nullptr);
   EXPECT_EQ(brief.at("encoding").as_string("e"), "IMAGE_MONO8");
-  const auto full = parse(to_json(img, JsonOptions{true}));
+  const auto full = parse(to_json(img, JsonSettings{true}));
   const auto& bytes = full.at("data").as_array("data");
   ASSERT_EQ(bytes.size(), 8u);
   EXPECT_EQ(bytes[4].as_number("b"), 250);

@@ -1,13 +1,14 @@
 // The closed-loop step shared by the runner and the planner service: every stop reason on
 // hand-built inputs, the gating boundaries, the rates after a gap, the executed trajectory, and
 // run_closed_loop driving it.
+#include "roachlab/planning/closed_loop.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "roachlab/planning/baselines.hpp"
-#include "roachlab/planning/closed_loop.hpp"
 #include "roachlab/planning/runner.hpp"
 
 namespace rp = roachlab::planning;
@@ -267,7 +268,7 @@ TEST(PlanningClosedLoop, ExecutedTrajectoryAndInterruptions) {
 
 TEST(PlanningClosedLoop, RunnerDrivesTheSharedStep) {
   // run_closed_loop is a ClosedLoopStep fed by the simulator: its result is the step's view.
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   rp::RunSettings settings;
   settings.start = {-1.0, 0.0, 0.0};
   settings.max_steps = 30;

@@ -195,18 +195,18 @@ TEST(PlanningEnsemble, TheRegistryBuildsEnsemblePlanners) {
   const rl::Ensemble one = small_ensemble(1, 31);
   const rp::Task task = rp::make_task(rp::PathKind::kStraight);
   const auto in = input(task, pose_state(0.1, 0.1, 0.0));
-  rp::ControllerConfig c;
+  rp::ControllerSettings c;
   c.mpc = rp::tuned_mpc_settings("rs");
   // An ensemble of one plans exactly as its model.
   c.ensemble = &one;
   const auto from_one = rp::make_controller("rs", c)->act(in);
-  rp::ControllerConfig m = c;
+  rp::ControllerSettings m = c;
   m.ensemble = nullptr;
   m.model = &one.front();
   EXPECT_EQ(rp::make_controller("rs", m)->act(in).action, from_one.action);
   for (const char* planner : {"rs", "cem", "mppi"}) {
     for (auto mode : {rp::EnsembleMode::kMean, rp::EnsembleMode::kPerCandidate}) {
-      rp::ControllerConfig cc;
+      rp::ControllerSettings cc;
       cc.mpc = rp::tuned_mpc_settings(planner);
       cc.ensemble = &three;
       cc.ensemble_mode = mode;

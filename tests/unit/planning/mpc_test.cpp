@@ -1,3 +1,5 @@
+#include "roachlab/planning/mpc.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -12,7 +14,6 @@
 #include "new_counter.hpp"
 #include "roachlab/core/robot_constants.hpp"
 #include "roachlab/learning/model.hpp"
-#include "roachlab/planning/mpc.hpp"
 #include "unicycle_model.hpp"
 
 namespace rp = roachlab::planning;
@@ -372,11 +373,11 @@ TEST(PlanningMpc, FoldedAndUnfoldedChooseIdenticalActions) {
   ms.horizon = 5;
   ms.fix_first_action = true;
   ms.seed = 3;
-  auto folded_model = std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{});
+  auto folded_model = std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelSettings{});
   rp::LearnedMotionModel* folded_raw = folded_model.get();
   rp::SamplingMpc folded(std::move(folded_model), rp::make_sampler("rs", ms), ms);
   rp::SamplingMpc unfolded(
-      std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelOptions{false, 1}),
+      std::make_unique<rp::LearnedMotionModel>(model, rp::LearnedModelSettings{false, 1}),
       rp::make_sampler("rs", ms), ms);
   EXPECT_TRUE(folded_raw->folding());
   const rp::Task task = rp::make_task(rp::PathKind::kZigzag);

@@ -65,9 +65,9 @@ class ConditioningRecorder final : public rp::Controller {
 TEST(PlanningRunner, ConditioningIsUpdatedEveryStepFromTheSimulator) {
   // Carpet for x < 0, styrofoam beyond: walking +x from x = -0.3 crosses onto styrofoam, and a
   // one-hot of the terrain under the robot, updated before each decision, follows it.
-  sim::SimConfig sc;
+  sim::SimSettings sc;
   sc.arena =
-      sim::ArenaConfig::patches(2, 1, 4.0, {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam});
+      sim::ArenaSettings::patches(2, 1, 4.0, {sim::Terrain::kCarpet, sim::Terrain::kStyrofoam});
   sim::Simulator simulator(sc);
   rp::RunSettings s;
   s.start = {-0.3, 0.0, 0.0};
@@ -120,7 +120,7 @@ TEST(PlanningRunner, ConvertsTelemetryLikeTheGateway) {
   EXPECT_EQ(rp::setpoint_counts_per_ms(5.0), 328);  // 5 x 65.536 = 327.68
   EXPECT_EQ(rp::setpoint_counts_per_ms(0.0), 0);
   const auto a = rp::arena_bounds(
-      sim::ArenaConfig::patches(2, 1, 1.5, {sim::Terrain::kCarpet, sim::Terrain::kTurf}));
+      sim::ArenaSettings::patches(2, 1, 1.5, {sim::Terrain::kCarpet, sim::Terrain::kTurf}));
   EXPECT_DOUBLE_EQ(a.min_x, -1.5);
   EXPECT_DOUBLE_EQ(a.max_x, 1.5);
   EXPECT_DOUBLE_EQ(a.max_y, 0.75);
@@ -134,7 +134,7 @@ TEST(PlanningRunner, ConvertsTelemetryLikeTheGateway) {
 // 5.0-30 as it drifts 0.6-2 m off the line. 3.5 leaves ~35% margin over the worst seed and is
 // below the best open-loop run, so a controller that lost the line fails it.
 TEST(PlanningRunner, DifferentialDriveFollowsTheStraightPathOnCarpet) {
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   rp::RunSettings rs_;
   rs_.start = {-1.0, 0.0, 0.0};
   rs_.max_steps = 80;
@@ -173,7 +173,7 @@ TEST(PlanningRunner, DifferentialDriveFollowsTheStraightPathOnCarpet) {
 }
 
 TEST(PlanningRunner, OneStepCommandLatency) {
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   const rp::Task task = rp::make_task(rp::PathKind::kStraight);
   CountingController c;
   rp::RunSettings s;
@@ -203,7 +203,7 @@ TEST(PlanningRunner, TelemetryFromTheLastCommandIsOneStepOld) {
   rp::RunSettings s;
   s.max_steps = 8;
   ConstantController c({6.0, 5.0});
-  sim::Simulator a(sim::SimConfig{}), b(sim::SimConfig{});
+  sim::Simulator a(sim::SimSettings{}), b(sim::SimSettings{});
   const auto fresh = rp::run_closed_loop(a, c, task, s);
   s.telemetry_from_last_command = true;
   const auto stale = rp::run_closed_loop(b, c, task, s);
@@ -218,7 +218,7 @@ TEST(PlanningRunner, TelemetryFromTheLastCommandIsOneStepOld) {
 }
 
 TEST(PlanningRunner, StopsWhenFinishedOrOffTheArena) {
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   rp::DifferentialDrive dd;
   rp::RunSettings s;
   s.max_steps = 200;
@@ -251,7 +251,7 @@ TEST(PlanningRunner, StopsWhenFinishedOrOffTheArena) {
 // over seeds 1-10: 1.03-2.93 (mean 1.84).
 TEST(PlanningRunner, MpcWithAQuicklyTrainedModelFollowsTheStraightPath) {
   namespace rl = roachlab::learning;
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   rp::Explore explore;
   rp::RunSettings collect;
   collect.max_steps = 50;

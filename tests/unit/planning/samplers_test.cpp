@@ -492,7 +492,7 @@ TEST(PlanningRegistry, EveryNameBuildsItsControllerAndUnknownNamesAreRefused) {
   ps.hidden = {8};
   const rl::PlainModel model(ps);
   for (const auto& name : rp::controller_names()) {
-    rp::ControllerConfig cc;
+    rp::ControllerSettings cc;
     if (rp::is_sampling_planner(name)) {
       cc.mpc = rp::tuned_mpc_settings(name);
       EXPECT_THROW(rp::make_controller(name, cc), std::invalid_argument) << "no model: " << name;

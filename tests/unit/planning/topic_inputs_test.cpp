@@ -2,6 +2,8 @@
 // clock, unwrapped), the recorder's path and the planner's path giving identical states from the
 // same topic samples, and the shared step driven by a topic sequence recorded from the simulator
 // (through the radio gateway's own telemetry conversion) giving the runner's steps.
+#include "roachlab/topic_inputs/topic_inputs.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +16,6 @@
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/runner.hpp"
 #include "roachlab/radio/telemetry_converter.hpp"
-#include "roachlab/topic_inputs/topic_inputs.hpp"
 
 namespace rp = roachlab::planning;
 namespace rs = roachlab::state;
@@ -203,7 +204,7 @@ TEST(PlanningTopicInputs, RecorderAndPlannerBuildIdenticalStatesFromTheSameTopic
 // simulator: the same states, segments, stop and executed cost. The recorder's path on the same
 // topics gives the same states as rows.
 TEST(PlanningTopicInputs, RecordedSimulatorTopicsDriveTheStepLikeTheRunner) {
-  sim::Simulator simulator(sim::SimConfig{});
+  sim::Simulator simulator(sim::SimSettings{});
   rp::RunSettings settings;
   settings.start = {-1.0, 0.0, 0.0};
   settings.max_steps = 40;

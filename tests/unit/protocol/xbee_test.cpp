@@ -203,7 +203,7 @@ TEST(XbeeDeframer, ByteByByteFeedsGiveTheSameFrames) {
       ASSERT_TRUE(wire.ok());
       stream.insert(stream.end(), wire->begin(), wire->end());
     }
-    Deframer d(DeframerConfig{mode, kDefaultMaxFrameLength});
+    Deframer d(DeframerSettings{mode, kDefaultMaxFrameLength});
     std::vector<Frame> frames;
     for (const auto b : stream) {
       d.feed(ByteSpan(&b, 1), frames);
@@ -234,7 +234,7 @@ TEST(XbeeDeframer, ChecksumErrorCountedAndNextFrameDelivered) {
 TEST(XbeeDeframer, TruncatedFrameThenCompleteFrame) {
   const Bytes cut(kDigiHello.begin(), kDigiHello.begin() + 6);
   for (const ApiMode mode : {ApiMode::unescaped, ApiMode::escaped}) {
-    Deframer d(DeframerConfig{mode, kDefaultMaxFrameLength});
+    Deframer d(DeframerSettings{mode, kDefaultMaxFrameLength});
     std::vector<Frame> frames;
     for (const auto b : test::concat({cut, kDigiHello, kDigiHello})) {
       d.feed(ByteSpan(&b, 1), frames);
@@ -262,7 +262,7 @@ TEST(XbeeDeframer, Mode1DataMayContainStartByte) {
 
 TEST(XbeeDeframer, OversizeLengthRejected) {
   for (const ApiMode mode : {ApiMode::unescaped, ApiMode::escaped}) {
-    Deframer d(DeframerConfig{mode, 32});
+    Deframer d(DeframerSettings{mode, 32});
     // Declared length 0x0021 = 33 > 32, followed by 5 stray bytes, then a good frame.
     const auto frames = d.feed(test::concat({hex("7E 00 21 01 02 03 04 05"), kDigiHello}));
     ASSERT_EQ(frames.size(), 1U);
@@ -282,7 +282,7 @@ TEST(XbeeDeframer, OversizeLengthRejected) {
 }
 
 TEST(XbeeDeframer, EscapeErrorsAndZeroLength) {
-  Deframer d(DeframerConfig{ApiMode::escaped, kDefaultMaxFrameLength});
+  Deframer d(DeframerSettings{ApiMode::escaped, kDefaultMaxFrameLength});
   // 7D 00: 0x00 ^ 0x20 = 0x20 is not an escapable byte.
   auto frames = d.feed(test::concat({hex("7E 00 03 7D 00 01 02 03"), kDigiHello}));
   ASSERT_EQ(frames.size(), 1U);
@@ -342,7 +342,7 @@ TEST(XbeeDeframer, RandomChunksAndNoise) {
       stream.insert(stream.end(), wire->begin(), wire->end());
       expected.push_back(std::move(data));
     }
-    Deframer d(DeframerConfig{mode, kDefaultMaxFrameLength});
+    Deframer d(DeframerSettings{mode, kDefaultMaxFrameLength});
     std::vector<Frame> frames;
     std::size_t pos = 0;
     while (pos < stream.size()) {
@@ -364,7 +364,7 @@ TEST(XbeeDeframer, RandomChunksAndNoise) {
 TEST(XbeeDeframer, NoiseIsSurvived) {
   std::mt19937 rng(99);
   for (const ApiMode mode : {ApiMode::unescaped, ApiMode::escaped}) {
-    Deframer d(DeframerConfig{mode, 64});
+    Deframer d(DeframerSettings{mode, 64});
     Bytes noise(200000);
     for (auto& b : noise) {
       b = static_cast<std::uint8_t>(rng() % 8 == 0 ? 0x7E : rng());

@@ -10,7 +10,7 @@ namespace {
 
 using roachlab::radio::Action;
 using roachlab::radio::CommandGate;
-using roachlab::radio::GateConfig;
+using roachlab::radio::GateSettings;
 using roachlab::radio::Rejection;
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -57,7 +57,7 @@ TEST(CommandGate, ValidCommandDrives) {
 }
 
 TEST(CommandGate, SilenceLongerThanTheTimeoutStopsTheLegs) {
-  GateConfig cfg;
+  GateSettings cfg;
   cfg.timeout_ns = 250 * kMs;
   CommandGate gate(cfg);
   auto c = command(1, kWall0);
@@ -128,7 +128,7 @@ TEST(CommandGate, RestartedPlannerWithLowerSequenceButLaterIssueTimeIsAccepted) 
 }
 
 TEST(CommandGate, SetpointsAreClampedToTheConfiguredLimits) {
-  GateConfig cfg;
+  GateSettings cfg;
   cfg.max_rate_hz = 10.0;
   cfg.max_pwm = 0.5;
   CommandGate gate(cfg);

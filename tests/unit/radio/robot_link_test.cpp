@@ -69,8 +69,8 @@ std::uint32_t index_of(const roachlab::radio::Reply& r) {
   return std::get<robot::TelemetrySample>(r.payload.reply).index;
 }
 
-roachlab::radio::LinkConfig fast_timeout() {
-  roachlab::radio::LinkConfig c;
+roachlab::radio::LinkSettings fast_timeout() {
+  roachlab::radio::LinkSettings c;
   c.reply_timeout = 5ms;
   return c;
 }

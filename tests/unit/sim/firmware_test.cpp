@@ -10,7 +10,7 @@
 namespace rs = roachlab::sim;
 
 TEST(CrankPid, ReferenceIntegratesTheSetpoint) {
-  rs::FirmwareConfig cfg;
+  rs::FirmwareSettings cfg;
   rs::CrankPid pid;
   pid.start(1000);
   std::int32_t pos = 1000;
@@ -22,7 +22,7 @@ TEST(CrankPid, ReferenceIntegratesTheSetpoint) {
 }
 
 TEST(CrankPid, DutyFollowsTheErrorSignAndSaturates) {
-  rs::FirmwareConfig cfg;
+  rs::FirmwareSettings cfg;
   rs::CrankPid pid;
   pid.start(0);
   EXPECT_EQ(pid.tick(0, 0, cfg), 0);
@@ -52,7 +52,7 @@ TEST(CrankPid, DutyFollowsTheErrorSignAndSaturates) {
 }
 
 TEST(CrankPid, ReferenceIsDraggedBeyondTheMaximumError) {
-  rs::FirmwareConfig cfg;
+  rs::FirmwareSettings cfg;
   cfg.max_position_error = 5000;
   rs::CrankPid pid;
   pid.start(0);
@@ -70,7 +70,7 @@ TEST(CrankPid, ReferenceIsDraggedBeyondTheMaximumError) {
 }
 
 TEST(CrankPid, GainsScaleTheOutput) {
-  rs::FirmwareConfig cfg;
+  rs::FirmwareSettings cfg;
   cfg.max_position_error = 0;
   rs::CrankPid p1, p2;
   rs::PidGains g;
@@ -89,7 +89,7 @@ TEST(CrankPid, GainsScaleTheOutput) {
 }
 
 TEST(Battery, SagsUnderLoadAndDrains) {
-  rs::BatteryParams p;
+  rs::BatterySettings p;
   rs::Battery b;
   b.reset(p, 0.8);
   const double k[2] = {0.025, 0.025};
@@ -112,14 +112,14 @@ TEST(Battery, SagsUnderLoadAndDrains) {
 
 TEST(Arena, TerrainAtFollowsTheGrid) {
   using rs::Terrain;
-  const auto a = rs::ArenaConfig::patches(
+  const auto a = rs::ArenaSettings::patches(
       2, 2, 1.0, {Terrain::kCarpet, Terrain::kStyrofoam, Terrain::kGravel, Terrain::kTurf});
   EXPECT_EQ(a.terrain_at(-0.5, -0.5), Terrain::kCarpet);
   EXPECT_EQ(a.terrain_at(0.5, -0.5), Terrain::kStyrofoam);
   EXPECT_EQ(a.terrain_at(-0.5, 0.5), Terrain::kGravel);
   EXPECT_EQ(a.terrain_at(0.5, 0.5), Terrain::kTurf);
   EXPECT_EQ(a.terrain_at(5.0, 5.0), Terrain::kTurf);  // outside: nearest cell
-  EXPECT_THROW(rs::ArenaConfig::patches(2, 2, 1.0, {Terrain::kCarpet}), std::invalid_argument);
+  EXPECT_THROW(rs::ArenaSettings::patches(2, 2, 1.0, {Terrain::kCarpet}), std::invalid_argument);
   rs::Terrain t{};
   EXPECT_TRUE(rs::terrain_from_name("gravel", &t));
   EXPECT_EQ(t, Terrain::kGravel);

@@ -18,9 +18,9 @@ namespace {
 
 using roachlab::kPi;
 
-rs::SimConfig config(rs::Terrain t) {
-  rs::SimConfig c;
-  c.arena = rs::ArenaConfig::uniform(t);
+rs::SimSettings config(rs::Terrain t) {
+  rs::SimSettings c;
+  c.arena = rs::ArenaSettings::uniform(t);
   return c;
 }
 
@@ -115,7 +115,7 @@ TEST(Simulator, TerrainDriftTorqueTurnsCounterClockwiseOnlyOnItsTerrain) {
   // Straight commands: the symmetric twin keeps its heading on average; a carpet drift torque
   // of 0.5 mN m turns it CCW on carpet, and does nothing where the robot walks on styrofoam.
   auto yaw_rate = [](rs::Terrain t, double carpet_drift) {
-    rs::SimConfig c = config(t);
+    rs::SimSettings c = config(t);
     c.robot.yaw_disturbance = 0.0;
     c.arena.params[static_cast<std::size_t>(rs::Terrain::kCarpet)].drift_torque = carpet_drift;
     rs::Simulator sim(c);
@@ -134,7 +134,7 @@ TEST(Simulator, TerrainDriftTorqueTurnsCounterClockwiseOnlyOnItsTerrain) {
 
 TEST(Simulator, TurfBrushingSlowsTheWalkAndLeavesARobotAtRestAlone) {
   auto run = [](double brush, std::int32_t sp) {
-    rs::SimConfig c = config(rs::Terrain::kTurf);
+    rs::SimSettings c = config(rs::Terrain::kTurf);
     c.arena.params[static_cast<std::size_t>(rs::Terrain::kTurf)].brush_force = brush;
     rs::Simulator sim(c);
     double v = 0.0;
@@ -330,7 +330,7 @@ TEST(Simulator, FixedSeedRepeatsExactly) {
 }
 
 TEST(Simulator, TelemetryMatchesGroundTruth) {
-  rs::SimConfig cfg = config(rs::Terrain::kCarpet);
+  rs::SimSettings cfg = config(rs::Terrain::kCarpet);
   cfg.noise.enabled = false;
   rs::Simulator sim(cfg);
   sim.reset(9);
@@ -434,8 +434,8 @@ TEST(Simulator, BatterySagsAndDrains) {
 }
 
 TEST(Simulator, PatchArenaReportsTheTerrainUnderTheRobot) {
-  rs::SimConfig cfg;
-  cfg.arena = rs::ArenaConfig::patches(2, 1, 1.0, {rs::Terrain::kCarpet, rs::Terrain::kGravel});
+  rs::SimSettings cfg;
+  cfg.arena = rs::ArenaSettings::patches(2, 1, 1.0, {rs::Terrain::kCarpet, rs::Terrain::kGravel});
   rs::Simulator sim(cfg);
   EXPECT_NE(sim.mjcf().find("hfield"), std::string::npos);
   sim.reset(12, {-0.25, 0.0, 0.0});
@@ -452,7 +452,7 @@ TEST(Simulator, PatchArenaReportsTheTerrainUnderTheRobot) {
 }
 
 TEST(Simulator, RejectsABadTimestep) {
-  rs::SimConfig cfg;
+  rs::SimSettings cfg;
   cfg.timestep = 0.0007;
   EXPECT_THROW(rs::Simulator{cfg}, std::invalid_argument);
 }

@@ -14,10 +14,10 @@
 
 namespace {
 
-using roachlab::sim::ArenaConfig;
+using roachlab::sim::ArenaSettings;
 using roachlab::sim::GroundTruth;
 using roachlab::sim::Terrain;
-using roachlab::twin::CameraConfig;
+using roachlab::twin::CameraSettings;
 using roachlab::twin::TerrainCamera;
 
 GroundTruth at(double x, double y, double yaw) {
@@ -28,9 +28,9 @@ GroundTruth at(double x, double y, double yaw) {
 }
 
 TEST(TerrainCamera, RendersTheConfiguredSizeAndFollowsThePose) {
-  CameraConfig cfg;
+  CameraSettings cfg;
   cfg.noise_sigma = 0;
-  TerrainCamera cam(ArenaConfig::uniform(Terrain::kGravel), cfg);
+  TerrainCamera cam(ArenaSettings::uniform(Terrain::kGravel), cfg);
   const cv::Mat a = cam.render(at(0.5, 0.5, 0.0), 1);
   EXPECT_EQ(a.cols, 227);
   EXPECT_EQ(a.rows, 227);
@@ -42,13 +42,13 @@ TEST(TerrainCamera, RendersTheConfiguredSizeAndFollowsThePose) {
 }
 
 TEST(TerrainCamera, PatchArenaShowsTheTerrainUnderTheRobot) {
-  CameraConfig cfg;
+  CameraSettings cfg;
   cfg.noise_sigma = 0;
   // Two 2 m cells: styrofoam for x < 0, turf for x >= 0 (grid origin at the arena centre).
-  const auto arena = ArenaConfig::patches(2, 1, 2.0, {Terrain::kStyrofoam, Terrain::kTurf});
+  const auto arena = ArenaSettings::patches(2, 1, 2.0, {Terrain::kStyrofoam, Terrain::kTurf});
   TerrainCamera cam(arena, cfg);
-  TerrainCamera styro(ArenaConfig::uniform(Terrain::kStyrofoam), cfg);
-  TerrainCamera turf(ArenaConfig::uniform(Terrain::kTurf), cfg);
+  TerrainCamera styro(ArenaSettings::uniform(Terrain::kStyrofoam), cfg);
+  TerrainCamera turf(ArenaSettings::uniform(Terrain::kTurf), cfg);
   const auto left = at(-1.0, 0.0, roachlab::kPi);  // facing away from the border, so its whole view
                                                    // is styrofoam
   const auto right = at(1.0, 0.0, 0.0);
@@ -64,7 +64,7 @@ TEST(TerrainCamera, DefaultVisionFeaturesTellTheSimulatedTerrainsApart) {
   std::vector<int> labels;
   const std::vector<std::string> names = {"carpet", "styrofoam", "gravel", "turf"};
   for (int t = 0; t < 4; ++t) {
-    TerrainCamera cam(ArenaConfig::uniform(static_cast<Terrain>(t)));
+    TerrainCamera cam(ArenaSettings::uniform(static_cast<Terrain>(t)));
     for (int i = 0; i < 10; ++i) {
       std::vector<float> r;
       pipeline.extract_raw(cam.render(at(pos(rng), pos(rng), yaw(rng)), rng()), r);

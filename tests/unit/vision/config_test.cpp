@@ -41,8 +41,8 @@ class ConfigFile : public ::testing::Test {
   fs::path dir_;
 };
 
-VisionConfig fitted_texture_config() {
-  VisionConfig c = default_config("texture");
+VisionSettings fitted_texture_config() {
+  VisionSettings c = default_config("texture");
   c.raw_dim = 3;
   c.raw_norm.mean = {0.1f, -2.5e-7f, 1234.5678f};
   c.raw_norm.stddev = {1.0f / 3.0f, 2.0f, 7e-3f};
@@ -60,12 +60,12 @@ const char* kMinimal =
     "standardise_raw = true\n";
 
 TEST_F(ConfigFile, DefaultsMatchThePaper) {
-  const VisionConfig t = default_config("texture");
+  const VisionSettings t = default_config("texture");
   EXPECT_EQ(t.projection_dim, 5);
   EXPECT_EQ(t.projection_seed, 0u);
   EXPECT_TRUE(t.standardise_raw);
   EXPECT_EQ(t.texture.width, 227);
-  const VisionConfig c = default_config("cnn");
+  const VisionSettings c = default_config("cnn");
   EXPECT_FALSE(c.standardise_raw);
   EXPECT_EQ(c.cnn.input_width, 227);
   EXPECT_DOUBLE_EQ(c.cnn.mean_rgb[0], 123.68);
@@ -74,10 +74,10 @@ TEST_F(ConfigFile, DefaultsMatchThePaper) {
 }
 
 TEST_F(ConfigFile, FittedTextureConfigRoundTripsExactly) {
-  const VisionConfig c = fitted_texture_config();
+  const VisionSettings c = fitted_texture_config();
   const std::string path = (dir_ / "a.cfg").string();
   save_config(c, path);
-  const VisionConfig r = load_config(path);
+  const VisionSettings r = load_config(path);
   EXPECT_EQ(r.extractor, "texture");
   EXPECT_EQ(r.projection_dim, 2);
   EXPECT_EQ(r.raw_dim, 3);
@@ -89,7 +89,7 @@ TEST_F(ConfigFile, FittedTextureConfigRoundTripsExactly) {
 }
 
 TEST_F(ConfigFile, CnnConfigRoundTripsAndResolvesRelativeModelPaths) {
-  VisionConfig c = default_config("cnn");
+  VisionSettings c = default_config("cnn");
   c.cnn.model_path = "models/alexnet.onnx";
   c.cnn.output_layer = "fc8";
   c.cnn.input_width = 224;
@@ -101,7 +101,7 @@ TEST_F(ConfigFile, CnnConfigRoundTripsAndResolvesRelativeModelPaths) {
   c.projection_seed = 4000000000u;
   const std::string path = (dir_ / "cnn.cfg").string();
   save_config(c, path);
-  const VisionConfig r = load_config(path);
+  const VisionSettings r = load_config(path);
   EXPECT_EQ(r.cnn.model_path, (dir_ / "models/alexnet.onnx").lexically_normal().string());
   EXPECT_EQ(r.cnn.output_layer, "fc8");
   EXPECT_EQ(r.cnn.input_width, 224);
@@ -114,7 +114,7 @@ TEST_F(ConfigFile, CnnConfigRoundTripsAndResolvesRelativeModelPaths) {
 }
 
 TEST_F(ConfigFile, MinimalFileLoadsWithCommentsAndBlankLines) {
-  const VisionConfig c =
+  const VisionSettings c =
       load_config(write(std::string("# a comment\n\n") + kMinimal + "texture.width = 128   \r\n"));
   EXPECT_EQ(c.texture.width, 128);
   EXPECT_EQ(c.texture.height, 227);
@@ -192,7 +192,7 @@ TEST_F(ConfigFile, BadFilesAreClearErrors) {
 }
 
 TEST_F(ConfigFile, InvalidConfigsAreNotSaved) {
-  VisionConfig c = default_config("texture");
+  VisionSettings c = default_config("texture");
   c.projection_dim = 0;
   EXPECT_THROW(save_config(c, (dir_ / "x.cfg").string()), ConfigError);
   c = fitted_texture_config();

@@ -161,8 +161,8 @@ float at4(const cv::Mat& blob, int c, int y, int x) {
   return blob.at<float>(idx);
 }
 
-CnnOptions conv2d_options() {
-  CnnOptions o;
+CnnSettings conv2d_options() {
+  CnnSettings o;
   o.model_path = (onnx_testdata_root() / "pytorch-converted/test_Conv2d/model.onnx").string();
   o.input_width = 5;  // the model's 7 x 5 input (conv 3x2 -> 4 channels, 5 x 4)
   o.input_height = 7;
@@ -170,7 +170,7 @@ CnnOptions conv2d_options() {
 }
 
 TEST(CnnExtractor, PreprocessingAppliesScaleMeanStdAndChannelOrder) {
-  CnnOptions o = conv2d_options();
+  CnnSettings o = conv2d_options();
   const cv::Mat img(7, 5, CV_8UC3, cv::Scalar(10, 20, 30));  // B, G, R
   {
     CnnExtractor ex(o);  // defaults: BGR order, ImageNet means, scale 1, std 1
@@ -218,7 +218,7 @@ TEST(CnnExtractor, ExtractEqualsTheNetworkOnOpenCvsOwnBlob) {
 }
 
 TEST(CnnExtractor, NamedOutputLayerAndBadLayerName) {
-  CnnOptions o = conv2d_options();
+  CnnSettings o = conv2d_options();
   CnnExtractor whole(o);
   const auto layers = whole.model().layer_names();
   ASSERT_FALSE(layers.empty());
@@ -235,7 +235,7 @@ TEST(CnnPipeline, FitSaveLoadWithARelativeModelPath) {
   fs::create_directories(dir);
   fs::copy_file(conv2d_options().model_path, dir / "net.onnx",
                 fs::copy_options::overwrite_existing);
-  VisionConfig cfg = default_config("cnn");
+  VisionSettings cfg = default_config("cnn");
   cfg.cnn = conv2d_options();
   cfg.cnn.model_path = (dir / "net.onnx").string();
   FeaturePipeline p(cfg);
@@ -249,7 +249,7 @@ TEST(CnnPipeline, FitSaveLoadWithARelativeModelPath) {
   }
   p.fit_normalisation(images);
   EXPECT_TRUE(p.config().raw_norm.empty());  // paper: fc8 projected without standardisation
-  VisionConfig saved = p.config();
+  VisionSettings saved = p.config();
   saved.cnn.model_path = "net.onnx";  // stored relative to the file
   save_config(saved, (dir / "features.cfg").string());
   FeaturePipeline q = FeaturePipeline::load((dir / "features.cfg").string());

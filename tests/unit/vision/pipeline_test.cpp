@@ -72,7 +72,7 @@ TEST(Pipeline, ProjectionMatchesTheDocumentedComputation) {
   std::vector<float> raw, out;
   p.extract_raw(images[2], raw);
   p.features_from_raw(raw, out);
-  const VisionConfig& c = p.config();
+  const VisionSettings& c = p.config();
   const RandomProjection w(TextureExtractor::kDim, 5, 0);
   for (int j = 0; j < 5; ++j) {
     double z = 0;
@@ -84,7 +84,7 @@ TEST(Pipeline, ProjectionMatchesTheDocumentedComputation) {
 }
 
 TEST(Pipeline, SavedAndLoadedPipelineGivesIdenticalFeatures) {
-  VisionConfig cfg = default_config("texture");
+  VisionSettings cfg = default_config("texture");
   cfg.projection_dim = 12;
   FeaturePipeline p(cfg);
   const auto images = synthetic_images(8);
@@ -101,7 +101,7 @@ TEST(Pipeline, SavedAndLoadedPipelineGivesIdenticalFeatures) {
 }
 
 TEST(Pipeline, WithoutRawStandardisationTheRawDescriptorIsProjectedDirectly) {
-  VisionConfig cfg = default_config("texture");
+  VisionSettings cfg = default_config("texture");
   cfg.standardise_raw = false;
   FeaturePipeline p(cfg);
   const auto images = synthetic_images(5);
@@ -117,7 +117,7 @@ TEST(Pipeline, WithoutRawStandardisationTheRawDescriptorIsProjectedDirectly) {
 }
 
 TEST(Pipeline, RejectsInconsistentConfigsAndInputs) {
-  VisionConfig cfg = default_config("texture");
+  VisionSettings cfg = default_config("texture");
   cfg.raw_dim = 7;  // fitted for another extractor
   cfg.raw_norm.mean.assign(7, 0.0f);
   cfg.raw_norm.stddev.assign(7, 1.0f);

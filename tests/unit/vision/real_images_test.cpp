@@ -62,7 +62,7 @@ void standardise_fold(const Rows& train, const std::vector<float>& held, Rows& t
 FoldTransform pipeline_fold(int d, std::uint32_t seed = 0) {
   return [d, seed](const Rows& train, const std::vector<float>& held, Rows& train_out,
                    std::vector<float>& held_out) {
-    VisionConfig cfg = default_config("texture");
+    VisionSettings cfg = default_config("texture");
     cfg.projection_dim = d;
     cfg.projection_seed = seed;
     FeaturePipeline p(cfg);
@@ -196,7 +196,7 @@ TEST(RealImages, AccuracyAgainstProjectionDimAndSeed) {
 // 0.8 and 1.2 (and offset by -20 / +20 grey levels) are still classified correctly.
 TEST(RealImages, ModerateBrightnessChangeKeepsTheClass) {
   const Dataset& d = dataset();
-  VisionConfig cfg = default_config("texture");
+  VisionSettings cfg = default_config("texture");
   FeaturePipeline p(cfg);
   p.fit_normalisation_raw(d.raw);
   Rows feats(d.raw.size());

@@ -98,7 +98,7 @@ TEST(Texture, ResizesToTheInputSizeFirst) {
     EXPECT_NEAR(f[k], g[k], 1e-4) << TextureExtractor::value_names()[k];
   }
   // A configured input size changes what is measured.
-  TextureExtractor small(TextureOptions{64, 64});
+  TextureExtractor small(TextureSettings{64, 64});
   std::vector<float> h;
   small.extract(img, h);
   EXPECT_NE(h, f);
@@ -152,7 +152,7 @@ TEST(Texture, RejectsUnusableImages) {
   EXPECT_THROW(tex.extract(cv::Mat(), f), ImageError);
   EXPECT_THROW(tex.extract(cv::Mat(50, 50, CV_32FC3, cv::Scalar::all(0.5)), f), ImageError);
   EXPECT_THROW(tex.extract(cv::Mat(50, 50, CV_8UC2, cv::Scalar::all(5)), f), ImageError);
-  EXPECT_THROW(TextureExtractor(TextureOptions{8, 227}), std::invalid_argument);
+  EXPECT_THROW(TextureExtractor(TextureSettings{8, 227}), std::invalid_argument);
 }
 
 }  // namespace

@@ -74,7 +74,7 @@ struct RolloutStart {
 inline constexpr double kLabCommandDelay = 0.018;
 
 struct CollectionSettings {
-  sim::SimConfig sim{};  // arena (terrain), robot, noise...
+  sim::SimSettings sim{};  // arena (terrain), robot, noise...
   RandomPolicySettings policy{};
   std::size_t rollouts = 200;
   int steps = 50;

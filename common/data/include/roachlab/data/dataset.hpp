@@ -166,7 +166,7 @@ struct RecoveryReport {
 // repair (bad header, truncated committed rows, layout mismatch).
 RecoveryReport recover_dataset(const std::filesystem::path& dir);
 
-struct WriterOptions {
+struct WriterSettings {
   bool sync = true;  // fsync at every commit (off only for tests / bulk conversions)
 };
 
@@ -177,9 +177,9 @@ class DatasetWriter {
   // already holds meta.json or steps.npy. info.rollout_names is ignored: names come with
   // begin_rollout().
   static DatasetWriter create(const std::filesystem::path& dir, const DatasetInfo& info,
-                              WriterOptions options = {});
+                              WriterSettings options = {});
   // Continues an existing data set: recover_dataset() first, then appends after its rows.
-  static DatasetWriter append(const std::filesystem::path& dir, WriterOptions options = {});
+  static DatasetWriter append(const std::filesystem::path& dir, WriterSettings options = {});
 
   DatasetWriter(DatasetWriter&&) noexcept;
   DatasetWriter& operator=(DatasetWriter&&) noexcept;

@@ -39,7 +39,7 @@
 
 namespace roachlab::data {
 
-struct LabImportOptions {
+struct LabImportSettings {
   double gyro_lsb_per_deg_s = roachlab::kGyroLsbPerDegS;  // assumption, see above
   double bemf_v_per_count = roachlab::kBemfVoltsPerCount;
   double battery_v_per_count = roachlab::kBatteryVoltsPerCount;
@@ -82,7 +82,7 @@ struct LabImportReport {
 // info.rollout_names holds the lab's "<folder>/<index>" for every kept rollout. Throws
 // std::runtime_error naming the file and line for a missing file, an unexpected header or a
 // malformed value.
-Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportOptions& options = {},
+Dataset import_lab_logs(const std::filesystem::path& folder, const LabImportSettings& options = {},
                         LabImportReport* report = nullptr);
 
 // The full command sequence of one velocity-mode lab rollout: every CSV row, whatever its
@@ -98,7 +98,7 @@ struct LabRolloutCommands {
 };
 // Reads the same files with the same parser as import_lab_logs (throws the same errors).
 std::vector<LabRolloutCommands> read_lab_commands(const std::filesystem::path& folder,
-                                                  const LabImportOptions& options = {});
+                                                  const LabImportSettings& options = {});
 
 // STATS.md's command groups: A = PID velocity mode with setpoints uniform in 4-12 Hz (carpet
 // 2018-01-18/19 and 2018-02-13 before 11:52, all gravel), B = 2-9 Hz (carpet from 2018-02-13

@@ -1,6 +1,6 @@
 // Participant lifecycle and typed endpoints.
 //
-//   dds::ParticipantConfig cfg{.service = "planner", .host = "labpc", .domain_id = 7,
+//   dds::ParticipantSettings cfg{.service = "planner", .host = "labpc", .domain_id = 7,
 //                              .qos_file = "deploy/qos/roachlab_qos.xml"};
 //   dds::Participant participant(cfg);                       // loads the XML, creates the
 //   participant auto writer = participant.create_writer(dds::topics::kMotorCommand); auto reader =
@@ -45,7 +45,7 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct ParticipantConfig {
+struct ParticipantSettings {
   std::string service = "roachlab";   // service name; the participant is named service@host
   std::string host = "localhost";     // host name used in the participant name
   int domain_id = 0;                  // DDS domain, 0..232
@@ -190,7 +190,7 @@ class Participant {
  public:
   // Loads cfg.qos_file, creates the participant from profile participant.<transport> and names
   // it service@host. Throws DdsError with the reason on any failure.
-  explicit Participant(const ParticipantConfig& cfg);
+  explicit Participant(const ParticipantSettings& cfg);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -111,7 +111,7 @@ struct CellSpec {
 // arena, carpet, styrofoam, turf and gravel in diagonal stripes (cell (ix, iy) has terrain
 // number (ix + iy) mod 4 of that list), so every path crosses a terrain boundary about every
 // metre and the camera sees the next patch before the robot reaches it.
-sim::ArenaConfig mixed_arena();
+sim::ArenaSettings mixed_arena();
 
 struct RunOutcome {
   double cost = 0.0;        // the paper's Eqn. 1 on the executed path, mean per point

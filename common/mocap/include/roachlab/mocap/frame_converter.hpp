@@ -21,7 +21,7 @@ namespace roachlab::mocap {
 
 enum class UpAxis { kY, kZ };
 
-struct ConverterConfig {
+struct ConverterSettings {
   UpAxis up = UpAxis::kY;
   std::vector<std::int32_t> body_ids;  // rigid bodies to publish; empty = every body in the frame
   double clock_frequency_hz = 0.0;     // SERVERINFO high-resolution clock; 0 = unknown
@@ -37,7 +37,7 @@ struct FrameCounters {
 
 class FrameConverter {
  public:
-  explicit FrameConverter(ConverterConfig config = {}) : config_(std::move(config)) {}
+  explicit FrameConverter(ConverterSettings config = {}) : config_(std::move(config)) {}
 
   // Rigid-body names from a MODELDEF (bodies not named there publish an empty name).
   void set_model(const protocol::natnet::ModelDef& model);
@@ -49,11 +49,11 @@ class FrameConverter {
                                             std::int64_t receive_time_ns);
 
   const FrameCounters& counters() const { return counters_; }
-  const ConverterConfig& config() const { return config_; }
+  const ConverterSettings& config() const { return config_; }
   std::string name_of(std::int32_t id) const;
 
  private:
-  ConverterConfig config_;
+  ConverterSettings config_;
   std::map<std::int32_t, std::string> names_;
   std::optional<std::int32_t> last_frame_;
   FrameCounters counters_;

@@ -12,20 +12,20 @@
 
 namespace roachlab::monitor {
 
-struct JsonOptions {
+struct JsonSettings {
   bool full = false;  // CameraImage: include the pixel bytes as an array
 };
 
-std::string to_json(const roach::MotorCommand& v, const JsonOptions& o = {});
-std::string to_json(const roach::RobotTelemetry& v, const JsonOptions& o = {});
-std::string to_json(const roach::RigidBodyPose& v, const JsonOptions& o = {});
-std::string to_json(const roach::CameraImage& v, const JsonOptions& o = {});
-std::string to_json(const roach::TerrainFeatures& v, const JsonOptions& o = {});
-std::string to_json(const roach::PathSpec& v, const JsonOptions& o = {});
-std::string to_json(const roach::PlannerStatus& v, const JsonOptions& o = {});
-std::string to_json(const roach::ServiceStatus& v, const JsonOptions& o = {});
-std::string to_json(const roach::SimGroundTruth& v, const JsonOptions& o = {});
-std::string to_json(const roach::SimControl& v, const JsonOptions& o = {});
+std::string to_json(const roach::MotorCommand& v, const JsonSettings& o = {});
+std::string to_json(const roach::RobotTelemetry& v, const JsonSettings& o = {});
+std::string to_json(const roach::RigidBodyPose& v, const JsonSettings& o = {});
+std::string to_json(const roach::CameraImage& v, const JsonSettings& o = {});
+std::string to_json(const roach::TerrainFeatures& v, const JsonSettings& o = {});
+std::string to_json(const roach::PathSpec& v, const JsonSettings& o = {});
+std::string to_json(const roach::PlannerStatus& v, const JsonSettings& o = {});
+std::string to_json(const roach::ServiceStatus& v, const JsonSettings& o = {});
+std::string to_json(const roach::SimGroundTruth& v, const JsonSettings& o = {});
+std::string to_json(const roach::SimControl& v, const JsonSettings& o = {});
 
 // Building blocks, also used by the monitor's own JSON reports.
 using roachlab::json_string;        // quoted and escaped (roachlab_core)

@@ -4,7 +4,7 @@
 // liveliness events exactly as a real subscriber does. No process-level I/O: `roachlab monitor`
 // prints what this returns.
 //
-//   monitor::MonitorConfig cfg;  cfg.participant = app.participant_config();
+//   monitor::MonitorSettings cfg;  cfg.participant = app.participant_config();
 //   monitor::Monitor mon(cfg);  // subscribes to every roachlab topic
 //   ... wait ...
 //   for (const auto& t : mon.report(wall_now_ns(), 2'000'000'000)) ...
@@ -31,15 +31,15 @@ inline constexpr const char* kMonitorService = "monitor";
 using SampleHook = std::function<void(const std::string& topic, const dds::SampleMeta& meta,
                                       const std::string& json)>;
 
-struct MonitorConfig {
-  dds::ParticipantConfig participant;  // its service is replaced by kMonitorService
+struct MonitorSettings {
+  dds::ParticipantSettings participant;  // its service is replaced by kMonitorService
   // Topics to subscribe to (names from dds::kAllTopics); empty: all of them. subscribe = false:
   // discovery only (participants / topics listings).
   std::vector<std::string> topics;
   bool subscribe = true;
   std::int64_t keep_ns = 60'000'000'000LL;  // statistics history
   SampleHook on_sample;                     // set: every sample is encoded and handed to it
-  JsonOptions json;
+  JsonSettings json;
 };
 
 // Per-topic view: discovery plus, for subscribed topics, the statistics.
@@ -82,7 +82,7 @@ std::vector<HealthProblem> assess_health(const std::vector<TopicReport>& topics,
 class Monitor {
  public:
   // Throws dds::DdsError (bad QoS file, transport) or std::invalid_argument (unknown topic).
-  explicit Monitor(MonitorConfig config);
+  explicit Monitor(MonitorSettings config);
   ~Monitor();
   Monitor(const Monitor&) = delete;
   Monitor& operator=(const Monitor&) = delete;

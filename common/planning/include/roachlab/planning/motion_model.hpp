@@ -52,7 +52,7 @@ class MotionModel {
   virtual const Eigen::VectorXf& spread() const;
 };
 
-struct LearnedModelOptions {
+struct LearnedModelSettings {
   bool fold = true;  // fold conditioned models once per step (no effect on the plain model)
   int threads =
       1;  // worker threads (std::thread) of the model's column chunks (1: single-threaded)
@@ -62,7 +62,7 @@ class LearnedMotionModel final : public MotionModel {
  public:
   // Keeps its own copy of the model (model.clone()).
   explicit LearnedMotionModel(const learning::DynamicsModel& model,
-                              LearnedModelOptions options = {});
+                              LearnedModelSettings options = {});
 
   int state_dim() const override;
   int action_dim() const override;
@@ -81,7 +81,7 @@ class LearnedMotionModel final : public MotionModel {
  private:
   std::unique_ptr<learning::DynamicsModel> model_;
   const learning::ConditionedModel* conditioned_ = nullptr;  // model_ if conditioned
-  LearnedModelOptions options_;
+  LearnedModelSettings options_;
   // The learning workspaces are shaped for one column count; the MPC predicts full batches
   // (reserved size) and, with fix_first_action, single columns: one workspace for each.
   learning::PredictWorkspace ws_;
@@ -118,7 +118,7 @@ class EnsembleMotionModel final : public MotionModel {
   // Copies the members. Throws std::invalid_argument for an ensemble of one member (use
   // LearnedMotionModel) or as LearnedMotionModel does.
   EnsembleMotionModel(const learning::Ensemble& ensemble, EnsembleMode mode,
-                      LearnedModelOptions options = {});
+                      LearnedModelSettings options = {});
 
   int state_dim() const override { return members_.front()->state_dim(); }
   int action_dim() const override { return members_.front()->action_dim(); }

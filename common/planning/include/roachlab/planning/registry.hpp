@@ -26,7 +26,7 @@
 namespace roachlab::planning {
 
 // Everything a controller may be built from; each factory reads only its part.
-struct ControllerConfig {
+struct ControllerSettings {
   MpcSettings mpc{};  // rs, cem, mppi
   DifferentialDriveSettings diff{};
   ExploreSettings explore{};
@@ -35,14 +35,14 @@ struct ControllerConfig {
   // more as an EnsembleMotionModel in ensemble_mode.
   const learning::Ensemble* ensemble = nullptr;
   EnsembleMode ensemble_mode = EnsembleMode::kMean;
-  LearnedModelOptions model_options{};
+  LearnedModelSettings model_options{};
 };
 
 struct ControllerEntry {
   const char* name;
   const char* description;
   bool needs_model;
-  std::unique_ptr<Controller> (*make)(const ControllerConfig&);
+  std::unique_ptr<Controller> (*make)(const ControllerSettings&);
 };
 
 // The table, in the order above.
@@ -55,7 +55,7 @@ const ControllerEntry& controller_entry(const std::string& name);
 // Builds controller `name`. Throws std::invalid_argument for an unknown name, a missing model
 // where one is needed, or bad settings.
 std::unique_ptr<Controller> make_controller(const std::string& name,
-                                            const ControllerConfig& config);
+                                            const ControllerSettings& config);
 // Whether `name` is a sampling MPC (rs, cem, mppi).
 bool is_sampling_planner(const std::string& name);
 

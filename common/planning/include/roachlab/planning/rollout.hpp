@@ -18,7 +18,7 @@
 // points().spread holds each point's spread for the uncertainty critic; else it stays zero.
 //
 // Threads: the engine is used by one planning thread (the controller's act()); the model may use
-// its own worker threads inside predict() (LearnedModelOptions::threads).
+// its own worker threads inside predict() (LearnedModelSettings::threads).
 //
 // Everything the loop touches is allocated in the constructor: begin_step() / roll_out() /
 // roll_out_one() allocate nothing in our code.

@@ -114,7 +114,7 @@ class SimTelemetryConverter {
 // rev/s -> firmware setpoint (crank counts per ms), rounded.
 std::int32_t setpoint_counts_per_ms(double rev_per_s);
 // The arena rectangle of a simulator arena configuration.
-ArenaBounds arena_bounds(const sim::ArenaConfig& arena);
+ArenaBounds arena_bounds(const sim::ArenaSettings& arena);
 // Start pose of a simulator start state.
 inline Pose2 to_pose(const sim::StartState& s) {
   return {s.x, s.y, s.yaw};

@@ -134,7 +134,7 @@ Result<std::vector<std::uint8_t>> encode_rx_packet16(const RxPacket16& packet,
 // ---- streaming deframer
 // --------------------------------------------------------------------------
 
-struct DeframerConfig {
+struct DeframerSettings {
   ApiMode mode = ApiMode::unescaped;
   // Largest declared frame-data length accepted (clamped to 1 .. 65535).
   std::size_t max_frame_length = kDefaultMaxFrameLength;
@@ -168,7 +168,7 @@ struct Frame {
 // followed a cut-short frame is still delivered. Mode 2 treats any raw 0x7E as a start byte.
 class Deframer {
  public:
-  explicit Deframer(DeframerConfig config = {});
+  explicit Deframer(DeframerSettings config = {});
 
   // Consumes the whole chunk; appends each complete valid frame to out and returns how many it
   // appended.
@@ -183,7 +183,7 @@ class Deframer {
   // True while a frame has been started but not completed.
   bool in_frame() const noexcept { return state_ != State::wait_start; }
   const DeframerStats& stats() const noexcept { return stats_; }
-  const DeframerConfig& config() const noexcept { return config_; }
+  const DeframerSettings& config() const noexcept { return config_; }
   // Drops any partial frame and zeroes the counters.
   void reset();
 
@@ -197,7 +197,7 @@ class Deframer {
   void reject();
   void run(std::vector<Frame>& out, std::size_t& delivered);
 
-  DeframerConfig config_;
+  DeframerSettings config_;
   DeframerStats stats_;
   State state_ = State::wait_start;
   bool escape_pending_ = false;

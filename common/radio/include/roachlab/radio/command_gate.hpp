@@ -14,7 +14,7 @@
 
 namespace roachlab::radio {
 
-struct GateConfig {
+struct GateSettings {
   std::uint16_t robot_id = 0x0001;        // commands for other robots are ignored (not an error)
   std::int64_t timeout_ns = 250'000'000;  // no valid command for this long -> failsafe
   double max_rate_hz = 12.0;              // |setpoint| clamp, rev/s (paper range up to ~12 Hz)
@@ -73,7 +73,7 @@ class WriterTracker {
 
 class CommandGate {
  public:
-  explicit CommandGate(GateConfig config = {}) : config_(config) {}
+  explicit CommandGate(GateSettings config = {}) : config_(config) {}
 
   // A command arrived. `wall_ns`: host wall clock (for the command's issue/expiry times);
   // `mono_ns`: monotonic receive time (for the timeout); `writer`: the DDS writer it came from
@@ -94,7 +94,7 @@ class CommandGate {
   // Forget the last command (e.g. after the radio link was re-established).
   void reset() { latest_.reset(); }
 
-  const GateConfig& config() const { return config_; }
+  const GateSettings& config() const { return config_; }
 
  private:
   struct Accepted {
@@ -102,7 +102,7 @@ class CommandGate {
     std::int64_t received_mono_ns;
     std::string writer;
   };
-  GateConfig config_;
+  GateSettings config_;
   std::optional<Accepted> latest_;
   bool writer_alive_ = true;
 };

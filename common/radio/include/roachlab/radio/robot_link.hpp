@@ -19,7 +19,7 @@ namespace roachlab::radio {
 namespace robot = protocol::robot;
 namespace xbee = protocol::xbee;
 
-struct LinkConfig {
+struct LinkSettings {
   std::uint16_t robot_address = xbee::kRobotAddress;
   xbee::ApiMode api_mode = xbee::ApiMode::unescaped;
   std::chrono::milliseconds reply_timeout{80};  // < the 100 ms control period
@@ -55,7 +55,7 @@ struct Reply {
 
 class RobotLink {
  public:
-  RobotLink(io::ByteStream& stream, LinkConfig config = {});
+  RobotLink(io::ByteStream& stream, LinkSettings config = {});
 
   // Writes one command; if `expect` is set, waits up to the reply timeout for a reply of that
   // type and returns it (replies of other types arriving meanwhile are counted and dropped).
@@ -76,7 +76,7 @@ class RobotLink {
   std::optional<Reply> set_thrust(std::int16_t left_pwm, std::int16_t right_pwm);
 
   LinkStats stats() const;
-  const LinkConfig& config() const { return config_; }
+  const LinkSettings& config() const { return config_; }
   // Time the last command's bytes were written (for latency measurements).
   std::chrono::steady_clock::time_point last_write() const { return last_write_; }
 
@@ -90,7 +90,7 @@ class RobotLink {
   std::optional<Reply> reply_of(const xbee::Frame& frame);
 
   io::ByteStream& stream_;
-  LinkConfig config_;
+  LinkSettings config_;
   xbee::Deframer deframer_;
   LinkStats stats_;
   std::deque<double> rtts_;

@@ -24,7 +24,7 @@ struct PidGains {
 // over the 1 kHz ticks S [counts*ticks] and the velocity error ev [counts/ms]:
 //   duty = Kp*e/p_div + Ki*S/i_div + Kd*ev/d_div + Kff*setpoint/ff_div   (then saturated)
 // and with Kaw != 0 the integrator is bled by Kaw*(unsaturated - saturated)/aw_div each tick.
-struct FirmwareConfig {
+struct FirmwareSettings {
   PidGains left{};
   PidGains right{};
   double p_div = 65536.0;
@@ -56,7 +56,7 @@ class CrankPid {
   void rebase(std::int32_t position);
   // One 1 kHz step: integrate the setpoint [counts/ms] into the reference, return the duty.
   std::int16_t tick(std::int32_t setpoint_counts_per_ms, std::int32_t measured_position,
-                    const FirmwareConfig& cfg);
+                    const FirmwareSettings& cfg);
   std::int32_t reference() const { return reference_; }
   std::int64_t integral() const { return integral_; }
 
@@ -69,7 +69,7 @@ class CrankPid {
 
 // Brushed DC motor + gearbox, constants referred to the crank.
 //   i = (duty*V - k*w)/R,  torque at the crank = efficiency*k*i - friction
-struct MotorParams {
+struct MotorSettings {
   double k = 0.025;                  // back-EMF / torque constant at the crank [V s/rad] = [N m/A]
   double resistance = 5.0;           // winding + driver [ohm]
   double efficiency = 0.8;           // gearbox efficiency
@@ -80,7 +80,7 @@ struct MotorParams {
 };
 
 // Single-cell LiPo with internal resistance, linear open-circuit curve, slow drain.
-struct BatteryParams {
+struct BatterySettings {
   double v_empty = 3.55;  // open-circuit voltage at 0 % charge [V]
   double v_full = 4.20;   // open-circuit voltage at 100 % [V]
   double capacity_mah = 300.0;
@@ -92,7 +92,7 @@ struct BatteryParams {
 
 class Battery {
  public:
-  void reset(const BatteryParams& p, double charge);
+  void reset(const BatterySettings& p, double charge);
   double open_circuit() const;
   // Terminal voltage with both motors driven at duty fractions d (in [-1, 1]) while the cranks turn
   // at w [rad/s]; solves V = Voc - Rb * (I0 + sum d_j (d_j V - k_j w_j)/R_j) exactly.
@@ -101,10 +101,10 @@ class Battery {
   // Drain by `current` [A] for `dt` [s].
   void drain(double current, double dt);
   double charge() const { return charge_; }
-  const BatteryParams& params() const { return p_; }
+  const BatterySettings& params() const { return p_; }
 
  private:
-  BatteryParams p_{};
+  BatterySettings p_{};
   double charge_ = 0.8;
 };
 

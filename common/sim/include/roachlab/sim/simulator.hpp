@@ -1,7 +1,7 @@
 // Lockstep MuJoCo simulator of the VelociRoACH with its onboard firmware (1 kHz PID, motors,
 // battery, sensors). No wall clock, no threads, no I/O: time advances only in advance().
 //
-//   roachlab::sim::SimConfig cfg;                       // carpet arena, paper gains
+//   roachlab::sim::SimSettings cfg;                       // carpet arena, paper gains
 //   roachlab::sim::Simulator sim(cfg);
 //   sim.reset(42, {0.0, 0.0, 0.0});
 //   sim.set_velocity_setpoint(300, 300);                // crank counts per ms, each side
@@ -22,7 +22,7 @@
 namespace roachlab::sim {
 
 // Geometry and mass of the robot model (see docs/simulator.md for the leg mechanism).
-struct RobotParams {
+struct RobotSettings {
   double body_length = 0.100;  // torso box [m]
   double body_width = 0.040;
   double body_height = 0.010;
@@ -52,7 +52,7 @@ struct RobotParams {
 };
 
 // Sensor noise (standard deviations, in the raw units the robot reports unless stated).
-struct NoiseParams {
+struct NoiseSettings {
   double gyro_lsb = 3.0;        // white noise per sample
   double gyro_bias_lsb = 15.0;  // per-run bias, each axis (drawn once per reset)
   double accel_lsb = 25.0;
@@ -66,14 +66,14 @@ struct NoiseParams {
   bool enabled = true;               // false: exact sensors (no noise, no bias)
 };
 
-struct SimConfig {
-  ArenaConfig arena{};
+struct SimSettings {
+  ArenaSettings arena{};
   double timestep = 0.001;  // physics step [s]; must divide the 1 ms firmware tick
-  RobotParams robot{};
-  FirmwareConfig firmware{};
-  MotorParams motor{};
-  BatteryParams battery{};
-  NoiseParams noise{};
+  RobotSettings robot{};
+  FirmwareSettings firmware{};
+  MotorSettings motor{};
+  BatterySettings battery{};
+  NoiseSettings noise{};
   bool terrain_variation = true;  // draw per-run terrain parameter variations in reset()
 };
 
@@ -128,7 +128,7 @@ class Simulator {
  public:
   // Builds and compiles the MuJoCo model (throws std::runtime_error / std::invalid_argument on a
   // bad configuration). The simulator is at rest at the origin until reset() is called.
-  explicit Simulator(const SimConfig& cfg);
+  explicit Simulator(const SimSettings& cfg);
   ~Simulator();
   Simulator(Simulator&&) noexcept;
   Simulator& operator=(Simulator&&) noexcept;
@@ -159,7 +159,7 @@ class Simulator {
   std::int64_t ticks() const;
   DriveMode mode() const;
   std::array<std::int32_t, 2> setpoint() const;
-  const SimConfig& config() const;
+  const SimSettings& config() const;
   std::array<ActiveTerrain, kTerrainCount> active_terrains() const;
   // The generated MJCF of this simulator.
   const std::string& mjcf() const;
@@ -170,7 +170,7 @@ class Simulator {
 };
 
 // MJCF for a configuration (what Simulator compiles; height-field elevations are filled at reset).
-std::string build_mjcf(const SimConfig& cfg);
+std::string build_mjcf(const SimSettings& cfg);
 
 // Conversions of the robot's raw units.
 using roachlab::kAccelLsbPerG;

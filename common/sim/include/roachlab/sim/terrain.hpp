@@ -16,10 +16,10 @@ const char* terrain_name(Terrain t);
 // Inverse of terrain_name; returns false for an unknown name.
 bool terrain_from_name(const std::string& name, Terrain* out);
 
-// Contact parameters of one terrain (nominal values; each run draws a variation, see SimConfig).
+// Contact parameters of one terrain (nominal values; each run draws a variation, see SimSettings).
 // MuJoCo semantics: friction = sliding coefficient (torsional/rolling are fixed small values),
 // solref = (time constant [s], damping ratio), solimp = (d0, dwidth, width [m]).
-struct TerrainParams {
+struct TerrainSettings {
   double friction = 1.0;
   double solref_timeconst = 0.004;
   double solref_dampratio = 1.0;
@@ -46,25 +46,25 @@ struct TerrainParams {
 };
 
 // Calibrated defaults (docs/simulator.md has the table).
-TerrainParams default_terrain_params(Terrain t);
+TerrainSettings default_terrain_params(Terrain t);
 
 // The arena: nx x ny square cells of side cell_size [m], centred on the world origin.
 // cells[iy*nx+ix] is the terrain of cell (ix, iy), ix along +x. Outside the grid terrain_at()
 // returns the nearest cell's terrain (the floor is extended by the border cells).
-struct ArenaConfig {
+struct ArenaSettings {
   int nx = 1;
   int ny = 1;
   double cell_size = 8.0;
   std::vector<Terrain> cells{Terrain::kCarpet};
   // Per-terrain nominal parameters, indexed by Terrain.
-  std::vector<TerrainParams> params{
+  std::vector<TerrainSettings> params{
       default_terrain_params(Terrain::kCarpet), default_terrain_params(Terrain::kStyrofoam),
       default_terrain_params(Terrain::kGravel), default_terrain_params(Terrain::kTurf)};
 
   // One terrain over a square of side `size` [m].
-  static ArenaConfig uniform(Terrain t, double size = 8.0);
+  static ArenaSettings uniform(Terrain t, double size = 8.0);
   // A grid of patches; `cells` has nx*ny entries, row-major with ix fastest.
-  static ArenaConfig patches(int nx, int ny, double cell_size, std::vector<Terrain> cells);
+  static ArenaSettings patches(int nx, int ny, double cell_size, std::vector<Terrain> cells);
 
   Terrain terrain_at(double x, double y) const;
   // Index of the cell that holds (x, y), clamped to the grid.

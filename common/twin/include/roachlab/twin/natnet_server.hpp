@@ -20,7 +20,7 @@
 
 namespace roachlab::twin {
 
-struct NatnetServerConfig {
+struct NatnetServerSettings {
   std::string address = "127.0.0.1";  // the command socket binds here
   std::uint16_t command_port = 1510;
   std::uint16_t data_port = 1511;
@@ -50,7 +50,7 @@ struct NatnetServerStats {
 class NatnetServer {
  public:
   using Clock = std::chrono::steady_clock;
-  explicit NatnetServer(NatnetServerConfig config);
+  explicit NatnetServer(NatnetServerSettings config);
 
   // Handles pending requests on the command socket (never blocks).
   void poll(Clock::time_point now);
@@ -70,7 +70,7 @@ class NatnetServer {
   void send_to(const std::vector<std::uint8_t>& message, const io::Endpoint& to);
   void remember(const io::Endpoint& from, Clock::time_point now);
 
-  NatnetServerConfig config_;
+  NatnetServerSettings config_;
   io::UdpSocket command_;
   io::UdpSocket data_;
   std::vector<Client> clients_;

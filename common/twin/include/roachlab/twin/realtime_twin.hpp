@@ -25,13 +25,13 @@
 
 namespace roachlab::twin {
 
-struct TwinConfig {
-  sim::SimConfig sim{};
-  RadioEmulatorConfig radio{};
+struct TwinSettings {
+  sim::SimSettings sim{};
+  RadioEmulatorSettings radio{};
   std::string radio_link;  // symlink to the pty slave (e.g. /tmp/roachlab/radio0); "" = none
   std::uint64_t seed = 1;
   sim::StartState start{};
-  std::optional<NatnetServerConfig> natnet;  // the OptiTrack emulation, off when empty
+  std::optional<NatnetServerSettings> natnet;  // the OptiTrack emulation, off when empty
 };
 
 struct TwinSnapshot {
@@ -45,7 +45,7 @@ struct TwinSnapshot {
 
 class RealtimeTwin {
  public:
-  explicit RealtimeTwin(TwinConfig config);
+  explicit RealtimeTwin(TwinSettings config);
   ~RealtimeTwin();
   RealtimeTwin(const RealtimeTwin&) = delete;
   RealtimeTwin& operator=(const RealtimeTwin&) = delete;
@@ -58,7 +58,7 @@ class RealtimeTwin {
   // Path the gateway opens (the symlink if configured, else /dev/pts/N).
   std::string radio_device() const;
   TwinSnapshot snapshot() const;
-  const TwinConfig& config() const { return config_; }
+  const TwinSettings& config() const { return config_; }
 
   // Resets the run (new seed, start pose) at the loop's next iteration.
   void request_reset(std::uint64_t seed, const sim::StartState& start, std::uint32_t run = 0);
@@ -69,7 +69,7 @@ class RealtimeTwin {
  private:
   void loop();
 
-  TwinConfig config_;
+  TwinSettings config_;
   io::PseudoTerminal pty_;
   std::unique_ptr<sim::Simulator> sim_;
   std::unique_ptr<SimRobotBackend> backend_;

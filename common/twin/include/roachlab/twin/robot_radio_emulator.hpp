@@ -34,7 +34,7 @@ class RobotBackend {
   virtual robot::TelemetrySample telemetry() = 0;
 };
 
-struct RadioEmulatorConfig {
+struct RadioEmulatorSettings {
   std::uint16_t robot_address = xbee::kRobotAddress;
   xbee::ApiMode api_mode = xbee::ApiMode::unescaped;
   std::string firmware_version = "roachlab-twin VelociRoACH v2.5 (simulated)";
@@ -60,7 +60,7 @@ class RobotRadioEmulator {
  public:
   using Clock = std::chrono::steady_clock;
 
-  RobotRadioEmulator(RobotBackend& backend, RadioEmulatorConfig config = {});
+  RobotRadioEmulator(RobotBackend& backend, RadioEmulatorSettings config = {});
 
   // Bytes the host wrote, received at `now`.
   void receive(const std::uint8_t* data, std::size_t size, Clock::time_point now);
@@ -81,7 +81,7 @@ class RobotRadioEmulator {
     std::vector<std::uint8_t> bytes;
   };
   RobotBackend& backend_;
-  RadioEmulatorConfig config_;
+  RadioEmulatorSettings config_;
   xbee::Deframer deframer_;
   std::mt19937 rng_;
   std::deque<Pending> pending_;  // in due order

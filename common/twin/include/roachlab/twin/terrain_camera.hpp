@@ -13,7 +13,7 @@
 
 namespace roachlab::twin {
 
-struct CameraConfig {
+struct CameraSettings {
   int width = 227;  // [px] (the paper's AlexNet input)
   int height = 227;
   double mount_height = 0.035;  // [m] above the ground
@@ -27,7 +27,7 @@ struct CameraConfig {
 
 class TerrainCamera {
  public:
-  TerrainCamera(sim::ArenaConfig arena, CameraConfig config = {});
+  TerrainCamera(sim::ArenaSettings arena, CameraSettings config = {});
 
   // BGR8 image of the terrain seen from `truth`'s pose; `noise_seed` draws the sensor noise.
   cv::Mat render(const sim::GroundTruth& truth, std::uint64_t noise_seed) const;
@@ -38,8 +38,8 @@ class TerrainCamera {
   static constexpr double kMetresPerTexel = 0.001;
 
  private:
-  sim::ArenaConfig arena_;
-  CameraConfig config_;
+  sim::ArenaSettings arena_;
+  CameraSettings config_;
   cv::Mat textures_[sim::kTerrainCount];
   // Per pixel: ground point in the robot frame (forward, left) [m], or NaN above the horizon.
   cv::Mat ground_fwd_, ground_left_;

@@ -32,7 +32,7 @@ class OnnxModel {
   cv::dnn::Net net_;
 };
 
-struct CnnOptions {
+struct CnnSettings {
   std::string model_path;    // cnn.model: the .onnx file
   std::string output_layer;  // cnn.output_layer: layer whose output is the descriptor ("" = the
                              // network's output; AlexNet exports usually name fc8's output)
@@ -52,7 +52,7 @@ class CnnExtractor final : public FeatureExtractor {
   // Loads the model and runs one forward pass on a zero image to learn dim(). Throws
   // std::runtime_error (naming the file) when the model cannot be loaded or does not accept a
   // 1 x 3 x input_height x input_width input.
-  explicit CnnExtractor(CnnOptions options);
+  explicit CnnExtractor(CnnSettings options);
 
   std::string id() const override { return "cnn"; }
   std::string version() const override;  // "cnn/1:<model file name>[:<output layer>]"
@@ -61,11 +61,11 @@ class CnnExtractor final : public FeatureExtractor {
 
   // The 1 x 3 x H x W CV_32F blob that extract() feeds to the network.
   cv::Mat preprocess(const cv::Mat& image) const;
-  const CnnOptions& options() const { return options_; }
+  const CnnSettings& options() const { return options_; }
   OnnxModel& model() { return model_; }
 
  private:
-  CnnOptions options_;
+  CnnSettings options_;
   OnnxModel model_;
   int dim_ = 0;
 };

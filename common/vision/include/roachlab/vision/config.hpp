@@ -31,10 +31,10 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct VisionConfig {
+struct VisionSettings {
   std::string extractor = "texture";  // extractor: "texture" | "cnn"
-  TextureOptions texture;             // texture.*
-  CnnOptions cnn;                     // cnn.*
+  TextureSettings texture;            // texture.*
+  CnnSettings cnn;                    // cnn.*
 
   int projection_dim = 5;             // projection.dim: d (the paper: 5)
   std::uint32_t projection_seed = 0;  // projection.seed (the paper: 0)
@@ -53,18 +53,18 @@ struct VisionConfig {
 
 // Defaults for an extractor kind: "texture" (standardise_raw on) or "cnn" (standardise_raw off,
 // as in the paper). Throws ConfigError for other names.
-VisionConfig default_config(const std::string& extractor);
+VisionSettings default_config(const std::string& extractor);
 
 // Checks ranges and consistency (sizes, d in [1, kMaxProjectionDim], fitted vectors' lengths).
 // Throws ConfigError naming `origin` and the key.
-void validate(const VisionConfig& config, const std::string& origin = "config");
+void validate(const VisionSettings& config, const std::string& origin = "config");
 
-std::string to_text(const VisionConfig& config);
+std::string to_text(const VisionSettings& config);
 // `base_dir`: a relative cnn.model is resolved against it (load_config passes the file's folder).
-VisionConfig parse_config(const std::string& text, const std::string& origin = "<text>",
-                          const std::string& base_dir = "");
+VisionSettings parse_config(const std::string& text, const std::string& origin = "<text>",
+                            const std::string& base_dir = "");
 
-void save_config(const VisionConfig& config, const std::string& path);
-VisionConfig load_config(const std::string& path);
+void save_config(const VisionSettings& config, const std::string& path);
+VisionSettings load_config(const std::string& path);
 
 }  // namespace roachlab::vision

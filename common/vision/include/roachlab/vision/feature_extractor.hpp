@@ -13,7 +13,7 @@
 
 namespace roachlab::vision {
 
-struct VisionConfig;
+struct VisionSettings;
 
 // Thrown for images an extractor cannot use (empty, wrong depth or channel count).
 class ImageError : public std::invalid_argument {
@@ -48,6 +48,6 @@ cv::Mat resize_to(const cv::Mat& image, int width, int height);
 
 // Builds the extractor named by config.extractor ("texture" or "cnn"). Throws ConfigError for an
 // unknown name and std::runtime_error when the cnn model cannot be loaded.
-std::unique_ptr<FeatureExtractor> make_extractor(const VisionConfig& config);
+std::unique_ptr<FeatureExtractor> make_extractor(const VisionSettings& config);
 
 }  // namespace roachlab::vision

@@ -17,13 +17,13 @@ class FeaturePipeline {
  public:
   // Validates the config and builds its extractor (loads the ONNX model for "cnn"). If the config
   // carries fitted statistics, raw_dim must match the extractor's dim().
-  explicit FeaturePipeline(VisionConfig config);
+  explicit FeaturePipeline(VisionSettings config);
 
   static FeaturePipeline load(const std::string& path);
   // Saves config() (with the fitted statistics, if any) to `path`.
   void save(const std::string& path) const;
 
-  const VisionConfig& config() const { return config_; }
+  const VisionSettings& config() const { return config_; }
   FeatureExtractor& extractor() { return *extractor_; }
   const RandomProjection& projection() const { return projection_; }
   int raw_dim() const { return extractor_->dim(); }
@@ -48,7 +48,7 @@ class FeaturePipeline {
   std::vector<float> features(const cv::Mat& image);
 
  private:
-  VisionConfig config_;
+  VisionSettings config_;
   std::unique_ptr<FeatureExtractor> extractor_;
   RandomProjection projection_;
   std::vector<float> raw_scratch_;

@@ -20,7 +20,7 @@
 
 namespace roachlab::vision {
 
-struct TextureOptions {
+struct TextureSettings {
   int width = 227;   // texture.width: the image is resized to width x height first
   int height = 227;  // texture.height
 };
@@ -30,7 +30,7 @@ class TextureExtractor final : public FeatureExtractor {
   static constexpr int kDim = 41;
   static constexpr const char* kVersion = "texture/1";
 
-  explicit TextureExtractor(TextureOptions options = {});
+  explicit TextureExtractor(TextureSettings options = {});
 
   std::string id() const override { return "texture"; }
   std::string version() const override { return kVersion; }
@@ -41,7 +41,7 @@ class TextureExtractor final : public FeatureExtractor {
   static std::vector<std::string> value_names();
 
  private:
-  TextureOptions options_;
+  TextureSettings options_;
   // Scratch buffers reused between frames.
   cv::Mat bgr_, bgr_f_, lab_, grey_, level_[4], dx_, dy_, mag_, blur_, lap_;
 };

@@ -52,7 +52,7 @@ class ServiceApp {
   int run(const std::function<int()>& body);
 
   const std::string& service() const { return service_; }
-  dds::ParticipantConfig participant_config() const;
+  dds::ParticipantSettings participant_config() const;
 
   bool stop_requested() const { return stop_.load(); }
   void request_stop();
