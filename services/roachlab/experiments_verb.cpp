@@ -36,7 +36,8 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
     std::vector<std::string> only;
     int runs = 0, threads = 2, rollouts = 0, epochs = 0, samples = 0;
     std::string model_frame = "world";
-    int model_rollout_steps = 1, patience = 0;
+    int model_rollout_steps = 1, patience = 0, model_members = 1;
+    std::string ensemble_mode = "mean";
     std::uint64_t seed = 1;
     bool list = false;
   };
@@ -86,6 +87,15 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
                   "loss, keeping the best epoch (0: off, the paper's fixed epochs)")
       ->check(roachlab::cli_checks::Range(0, 10000))
       ->capture_default_str();
+  cmd->add_option("--model-members", o->model_members,
+                  "Every model an ensemble of this many members (all rollouts each, own "
+                  "initialisation and order; 1: the paper's single models)")
+      ->check(roachlab::cli_checks::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--ensemble-mode", o->ensemble_mode,
+                  "How the MPC uses an ensemble: mean or per-candidate (docs/planner.md)")
+      ->check(CLI::IsMember({"mean", "per-candidate"}))
+      ->capture_default_str();
   cmd->add_flag("--list", o->list, "Print the cells and exit");
   verbs.push_back(
       {cmd, [o] {
@@ -105,6 +115,8 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs) {
          s.model_rollout_steps = o->model_rollout_steps;
          s.patience = o->patience;
          s.keep_best_epoch = o->patience > 0;
+         s.model_members = o->model_members;
+         s.ensemble_mode = planning::ensemble_mode_from_name(o->ensemble_mode);
          s.threads = o->threads;
          s.seed = o->seed;
          const auto cells = experiments::suite_cells(s);

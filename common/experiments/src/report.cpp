@@ -174,8 +174,11 @@ std::vector<std::string> write_report(const SuiteResults& r, const std::string& 
      << (s.patience > 0 ? " at most (early stopping, patience " + std::to_string(s.patience) + ")"
                         : std::string())
      << ", " << learning::to_string(s.model_frame) << "-frame models, " << s.model_rollout_steps
-     << "-step loss; MPC " << s.planner << ", N = " << s.mpc.samples
-     << ", H = " << s.mpc.free_actions()
+     << "-step loss"
+     << (s.model_members > 1 ? ", ensembles of " + std::to_string(s.model_members) + " (" +
+                                   planning::ensemble_mode_name(s.ensemble_mode) + ")"
+                             : std::string())
+     << "; MPC " << s.planner << ", N = " << s.mpc.samples << ", H = " << s.mpc.free_actions()
      << (s.mpc.fix_first_action ? " after the action in flight" : "")
      << (s.planner == "cem" ? ", " + std::to_string(s.mpc.cem.iterations) + " iterations" : "")
      << (s.planner == "mppi" ? ", " + std::to_string(s.mpc.mppi.iterations) + " iterations" : "")

@@ -16,6 +16,7 @@
 #include "roachlab/data/dataset.hpp"
 #include "roachlab/data/model_kinds.hpp"
 #include "roachlab/data/training_data.hpp"
+#include "roachlab/learning/ensemble.hpp"
 #include "roachlab/learning/training.hpp"
 #include "roachlab/planning/baselines.hpp"
 #include "roachlab/planning/motion_model.hpp"
@@ -88,6 +89,9 @@ void validate(const SuiteSettings& s) {
     throw std::invalid_argument("model_rollout_steps must be in [1, rollout_steps - 1]");
   if (s.patience < 0)
     throw std::invalid_argument("patience must be >= 0");
+  if (s.model_members < 1 || s.model_members > learning::kMaxMembers)
+    throw std::invalid_argument("model_members must be in [1, " +
+                                std::to_string(learning::kMaxMembers) + "]");
   if (s.threads < 1 || s.train_threads < 1)
     throw std::invalid_argument("threads and train_threads must be at least 1");
   if (!planning::is_sampling_planner(s.planner))
@@ -147,7 +151,7 @@ constexpr double kArenaSize = 8.0;  // [m] square, centred on the origin
 // ------------------------------------------------------------------------------ models
 struct SuiteModel {
   ModelInfo info;
-  std::unique_ptr<learning::DynamicsModel> model;
+  std::unique_ptr<learning::Ensemble> model;  // one member unless SuiteSettings::model_members
   data::Conditioning conditioning = data::Conditioning::kNone;
 };
 
@@ -308,7 +312,12 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
     SuiteModel m;
     const data::ModelKindEntry& kind = data::model_kind(r.kind);
     m.conditioning = kind.conditioning;
-    m.model = kind.create(joined.info, mix(s.seed ^ hash_string(id)), s.model_frame);
+    std::vector<std::unique_ptr<learning::DynamicsModel>> members;
+    for (int k = 0; k < s.model_members; ++k)  // member 0 is the single model of before
+      members.push_back(kind.create(joined.info,
+                                    mix(s.seed ^ hash_string(id)) + static_cast<std::uint64_t>(k),
+                                    s.model_frame));
+    m.model = std::make_unique<learning::Ensemble>(std::move(members));
     const learning::TrainingData td = data::to_training_data(joined, m.conditioning);
     learning::TrainSettings ts;
     ts.epochs = s.epochs;
@@ -317,13 +326,22 @@ Prepared prepare(const SuiteSettings& s, SuiteResults& out, const Progress& prog
     ts.keep_best_epoch = s.keep_best_epoch;
     ts.seed = mix(s.seed + hash_string(id));
     ts.threads = s.train_threads;
-    const learning::TrainResult tr = learning::train(*m.model, td, ts);
-    m.info = {id,
-              r.label,
-              r.kind,
-              static_cast<std::int64_t>(tr.train_samples),
-              tr.final_validation_loss(),
-              tr.seconds};
+    learning::TrainResult tr;
+    double validation = 0.0, seconds = 0.0;
+    if (s.model_members == 1) {
+      tr = learning::train(m.model->member(0), td, ts);
+      validation = tr.final_validation_loss();
+      seconds = tr.seconds;
+    } else {
+      const learning::EnsembleTrainResult er =
+          learning::train_ensemble(*m.model, td, ts, /*bootstrap=*/false);
+      tr = er.members.front();
+      for (const auto& mr : er.members)
+        validation += mr.final_validation_loss() / static_cast<double>(er.members.size());
+      seconds = er.seconds;
+    }
+    m.info = {id,         r.label, r.kind, static_cast<std::int64_t>(tr.train_samples),
+              validation, seconds};
     if (progress) {
       std::ostringstream msg;
       msg << "train " << id << " (" << r.kind << "): " << tr.train_samples
@@ -391,7 +409,7 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
       throw std::logic_error("no model '" + cell.method.id + "'");
     const SuiteModel& m = it->second;
     if (m.conditioning == data::Conditioning::kOneHot) {
-      rs.conditioning = learning::Vector::Zero(m.model->conditioning_dim());
+      rs.conditioning = learning::Vector::Zero(m.model->front().conditioning_dim());
       rs.conditioning(static_cast<int>(cell.terrain)) = 1.0F;
       if (cell.mixed) {
         // The terrain under the robot at each decision (the twin's label; in the lab the
@@ -410,7 +428,7 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
         worker.pipeline = std::make_unique<vision::FeaturePipeline>(prep.vision);
       twin::TerrainCamera* cam = worker.mixed_camera.get();
       vision::FeaturePipeline* pipe = worker.pipeline.get();
-      rs.conditioning = learning::Vector::Zero(m.model->conditioning_dim());
+      rs.conditioning = learning::Vector::Zero(m.model->front().conditioning_dim());
       rs.update_conditioning = [cam, pipe, key](const sim::Simulator& sim, int step,
                                                 learning::Vector& c) {
         const std::vector<float> f = pipe->features(
@@ -436,7 +454,8 @@ RunOutcome run_one(const SuiteSettings& s, const Prepared& prep, const CellSpec&
       cc.mpc.samples = std::min(cc.mpc.samples, s.mpc.samples);
     cc.mpc.left = cc.mpc.right = bounds;
     cc.mpc.seed = key;
-    cc.model = m.model.get();
+    cc.ensemble = m.model.get();
+    cc.ensemble_mode = s.ensemble_mode;
     controller = planning::make_controller(paper ? "rs" : s.planner, cc);
   }
   const planning::RunResult res = planning::run_closed_loop(simulator, *controller, task, rs);

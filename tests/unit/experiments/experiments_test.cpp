@@ -114,6 +114,46 @@ TEST(ExperimentsCells, BadSettingsAreRejectedWithTheReason) {
   s = {};
   s.patience = -1;
   EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s = {};
+  s.model_members = 0;
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+  s.model_members = 65;
+  EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
+}
+
+// --model-members: every model of the suite an ensemble; the runs plan with it (other costs
+// than the single models', same for both modes only by chance), and the report says so.
+TEST(ExperimentsSuite, EnsembleModelsPlanAndAreReported) {
+  ex::SuiteSettings s = ex::smoke_settings();
+  s.experiments = {"table2"};
+  s.rollouts_per_terrain = 6;
+  s.rollout_steps = 20;
+  s.epochs = 2;
+  s.mpc.samples = 32;
+  s.steps_straight = 15;
+  s.threads = 1;
+  const ex::SuiteResults single = ex::run_suite(s);
+  s.model_members = 3;
+  const ex::SuiteResults mean = ex::run_suite(s);
+  s.ensemble_mode = roachlab::planning::EnsembleMode::kPerCandidate;
+  const ex::SuiteResults per_candidate = ex::run_suite(s);
+  ASSERT_EQ(mean.cells.size(), single.cells.size());
+  int differs = 0;
+  for (std::size_t i = 0; i < mean.cells.size(); ++i) {
+    for (std::size_t k = 0; k < mean.cells[i].runs.size(); ++k) {
+      EXPECT_TRUE(std::isfinite(mean.cells[i].runs[k].cost));
+      EXPECT_TRUE(std::isfinite(per_candidate.cells[i].runs[k].cost));
+      if (mean.cells[i].spec.method.id != "diff")
+        differs += mean.cells[i].runs[k].cost != single.cells[i].runs[k].cost ? 1 : 0;
+      else  // the baseline does not use a model
+        EXPECT_EQ(mean.cells[i].runs[k].cost, single.cells[i].runs[k].cost);
+    }
+  }
+  EXPECT_GT(differs, 0) << "the ensembles planned exactly as the single models";
+  const fs::path d = temp_dir("ensemble_report");
+  ex::write_report(mean, d.string());
+  EXPECT_NE(slurp(d / "report.md").find("ensembles of 3 (mean)"), std::string::npos);
+  fs::remove_all(d);
 }
 
 TEST(ExperimentsPaper, RealRobotNumbersFromMethodMd) {

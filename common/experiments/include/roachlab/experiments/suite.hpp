@@ -54,6 +54,10 @@ struct SuiteSettings {
   int model_rollout_steps = 1;  // multi-step loss over this many transitions
   int patience = 0;             // early stopping on the 10% validation split (0: off)
   bool keep_best_epoch = false;
+  // Every model an ensemble of this many members (own initialisation and data order, all the
+  // rollouts, one validation split; 1: single models), planned with in ensemble_mode.
+  int model_members = 1;
+  planning::EnsembleMode ensemble_mode = planning::EnsembleMode::kMean;
   // The learned-model controller: a sampling planner of the registry and its settings (bounds and
   // seed are set per run).
   std::string planner = planning::kDefaultPlanner;
