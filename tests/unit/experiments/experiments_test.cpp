@@ -121,17 +121,27 @@ TEST(ExperimentsCells, BadSettingsAreRejectedWithTheReason) {
   EXPECT_THROW(ex::suite_cells(s), std::invalid_argument);
 }
 
-// --model-members: every model of the suite an ensemble; the runs plan with it (other costs
-// than the single models', same for both modes only by chance), and the report says so.
-TEST(ExperimentsSuite, EnsembleModelsPlanAndAreReported) {
+// Table II only, on tiny data (6 rollouts of 20 steps per terrain, 2 epochs, N = 32, 15-step
+// runs), one worker: seconds per suite.
+namespace {
+ex::SuiteSettings tiny_table2() {
   ex::SuiteSettings s = ex::smoke_settings();
   s.experiments = {"table2"};
   s.rollouts_per_terrain = 6;
   s.rollout_steps = 20;
   s.epochs = 2;
   s.mpc.samples = 32;
+  s.mpc.cem.elites = 4;
   s.steps_straight = 15;
   s.threads = 1;
+  return s;
+}
+}  // namespace
+
+// --model-members: every model of the suite an ensemble; the runs plan with it (other costs
+// than the single models', same for both modes only by chance), and the report says so.
+TEST(ExperimentsSuite, EnsembleModelsPlanAndAreReported) {
+  ex::SuiteSettings s = tiny_table2();
   const ex::SuiteResults single = ex::run_suite(s);
   s.model_members = 3;
   const ex::SuiteResults mean = ex::run_suite(s);
@@ -204,15 +214,7 @@ TEST(ExperimentsPlot, ChartsAreWrittenAndBadInputIsRefused) {
 // every run is finite and seen by the report; the result does not depend on the worker count;
 // run k of a terrain starts from the same pose for every controller.
 TEST(ExperimentsSuite, TinyTable2IsDeterministicAcrossThreadCountsAndReported) {
-  ex::SuiteSettings s = ex::smoke_settings();
-  s.experiments = {"table2"};
-  s.rollouts_per_terrain = 6;
-  s.rollout_steps = 20;
-  s.epochs = 2;
-  s.mpc.samples = 32;
-  s.mpc.cem.elites = 4;
-  s.steps_straight = 15;
-  s.threads = 1;
+  ex::SuiteSettings s = tiny_table2();
   const ex::SuiteResults one = ex::run_suite(s);
   s.threads = 2;
   const ex::SuiteResults two = ex::run_suite(s);
