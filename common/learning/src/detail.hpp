@@ -13,6 +13,14 @@
 
 namespace roachlab::learning::detail {
 
+// The columns idx of m, in that order.
+inline Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
+  Matrix out(m.rows(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t c = 0; c < idx.size(); ++c)
+    out.col(static_cast<Eigen::Index>(c)) = m.col(idx[c]);
+  return out;
+}
+
 // out = W * in + b, optionally followed by ReLU (fused in the same pass over out).
 inline void affine(const DenseLayer& layer, const ConstMatrixRef& in, MatrixRef out, bool relu) {
   out.noalias() = layer.weight * in;

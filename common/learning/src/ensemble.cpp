@@ -222,34 +222,28 @@ TrainingData bootstrap_rollouts(const TrainingData& data, const std::vector<std:
     d = static_cast<std::size_t>(rng.below(ids.size()));
     total += static_cast<Eigen::Index>(columns[d].size());
   }
-  const bool cond = data.conditioning.size() > 0;
-  const bool steps = !data.steps.empty();
+  // Source columns and rollout ids in output order: the draws, then the held-out rollouts.
+  std::vector<Eigen::Index> source;
+  source.reserve(static_cast<std::size_t>(total));
   TrainingData out;
-  out.states.resize(data.states.rows(), total);
-  out.actions.resize(data.actions.rows(), total);
-  out.deltas.resize(data.deltas.rows(), total);
-  if (cond)
-    out.conditioning.resize(data.conditioning.rows(), total);
   out.rollout_ids.reserve(static_cast<std::size_t>(total));
-  if (steps)
-    out.steps.reserve(static_cast<std::size_t>(total));
-  Eigen::Index j = 0;
-  auto copy = [&](Eigen::Index i, std::int64_t id) {
-    out.states.col(j) = data.states.col(i);
-    out.actions.col(j) = data.actions.col(i);
-    out.deltas.col(j) = data.deltas.col(i);
-    if (cond)
-      out.conditioning.col(j) = data.conditioning.col(i);
-    out.rollout_ids.push_back(id);
-    if (steps)
-      out.steps.push_back(data.steps[static_cast<std::size_t>(i)]);
-    ++j;
-  };
   for (std::size_t k = 0; k < draws.size(); ++k)
-    for (Eigen::Index i : columns[draws[k]])
-      copy(i, max_id + 1 + static_cast<std::int64_t>(k));
-  for (Eigen::Index i : held_columns)
-    copy(i, data.rollout_ids[static_cast<std::size_t>(i)]);
+    for (Eigen::Index i : columns[draws[k]]) {
+      source.push_back(i);
+      out.rollout_ids.push_back(max_id + 1 + static_cast<std::int64_t>(k));
+    }
+  for (Eigen::Index i : held_columns) {
+    source.push_back(i);
+    out.rollout_ids.push_back(data.rollout_ids[static_cast<std::size_t>(i)]);
+  }
+  out.states = detail::gather(data.states, source);
+  out.actions = detail::gather(data.actions, source);
+  out.deltas = detail::gather(data.deltas, source);
+  if (data.conditioning.size() > 0)
+    out.conditioning = detail::gather(data.conditioning, source);
+  if (!data.steps.empty())
+    for (Eigen::Index i : source)
+      out.steps.push_back(data.steps[static_cast<std::size_t>(i)]);
   return out;
 }
 

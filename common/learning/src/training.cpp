@@ -25,13 +25,7 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream, std::uint64_
   return mix2.next();
 }
 
-// Raw network input [s'; a] of the given samples.
-Matrix gather(const Matrix& m, const std::vector<Eigen::Index>& idx) {
-  Matrix out(m.rows(), static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t c = 0; c < idx.size(); ++c)
-    out.col(c) = m.col(idx[c]);
-  return out;
-}
+using detail::gather;
 
 Matrix gather_input(const DynamicsModel& model, const TrainingData& d,
                     const std::vector<Eigen::Index>& idx) {
@@ -342,15 +336,8 @@ RolloutSplit split_by_rollout(const std::vector<std::int64_t>& rollout_ids, doub
   for (std::size_t i = r; i-- > 1;) {
     std::swap(distinct[i], distinct[rng.below(i + 1)]);
   }
-  RolloutSplit split;
-  split.validation_rollouts.assign(distinct.begin(), distinct.begin() + static_cast<long>(k));
-  std::sort(split.validation_rollouts.begin(), split.validation_rollouts.end());
-  for (std::size_t i = 0; i < rollout_ids.size(); ++i) {
-    const bool held = std::binary_search(split.validation_rollouts.begin(),
-                                         split.validation_rollouts.end(), rollout_ids[i]);
-    (held ? split.validation : split.train).push_back(static_cast<Eigen::Index>(i));
-  }
-  return split;
+  return split_by_ids(rollout_ids, std::vector<std::int64_t>(
+                                       distinct.begin(), distinct.begin() + static_cast<long>(k)));
 }
 
 RolloutSplit split_by_ids(const std::vector<std::int64_t>& rollout_ids,
