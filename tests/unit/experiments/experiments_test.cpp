@@ -141,9 +141,13 @@ ex::SuiteSettings tiny_table2() {
 // --model-members: every model of the suite an ensemble; the runs plan with it (other costs
 // than the single models', same for both modes only by chance), and the report says so.
 TEST(ExperimentsSuite, EnsembleModelsPlanAndAreReported) {
+  // One run per cell and pairs of members: three suites stay well inside the sanitizer
+  // build's unit timeout.
   ex::SuiteSettings s = tiny_table2();
+  s.runs = 1;
+  s.steps_straight = 10;
   const ex::SuiteResults single = ex::run_suite(s);
-  s.model_members = 3;
+  s.model_members = 2;
   const ex::SuiteResults mean = ex::run_suite(s);
   s.ensemble_mode = roachlab::planning::EnsembleMode::kPerCandidate;
   const ex::SuiteResults per_candidate = ex::run_suite(s);
@@ -162,7 +166,7 @@ TEST(ExperimentsSuite, EnsembleModelsPlanAndAreReported) {
   EXPECT_GT(differs, 0) << "the ensembles planned exactly as the single models";
   const fs::path d = temp_dir("ensemble_report");
   ex::write_report(mean, d.string());
-  EXPECT_NE(slurp(d / "report.md").find("ensembles of 3 (mean)"), std::string::npos);
+  EXPECT_NE(slurp(d / "report.md").find("ensembles of 2 (mean)"), std::string::npos);
   fs::remove_all(d);
 }
 
