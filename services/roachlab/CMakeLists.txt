@@ -1,6 +1,6 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(roachlab main.cpp experiments_verb.cpp learning_verbs.cpp monitor_verbs.cpp
-                        record_verb.cpp)
+                        record_verb.cpp security_verb.cpp)
 target_compile_definitions(roachlab PRIVATE ROACHLAB_VERSION="${PROJECT_VERSION}")
 target_include_directories(roachlab SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(roachlab PRIVATE roachlab_runtime roachlab_data roachlab_planning

@@ -215,6 +215,7 @@ int main(int argc, char** argv) {
   roachlab::cli::add_experiments_verb(cli, verbs);
   roachlab::cli::add_record_verb(cli, app, verbs);
   roachlab::cli::add_monitor_verbs(cli, app, verbs);
+  roachlab::cli::add_security_verb(cli, verbs);
 
   app.set_default_log_level("warn");
   if (auto rc = app.parse(argc, argv))

@@ -34,3 +34,11 @@ add_test(NAME build.realtime_services_load_few_libraries
           $<TARGET_FILE:mocap> $<TARGET_FILE:planner>)
 set_tests_properties(build.realtime_services_load_few_libraries PROPERTIES LABELS "integration"
   TIMEOUT 30)
+
+# DDS Security with a lab made by deploy/security (openssl); domain 99.
+roachlab_add_gtest(security_test SOURCES security_test.cpp LIBS roachlab_dds
+  LABELS integration TIMEOUT 120)
+target_compile_definitions(security_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}"
+  ROACHLAB_SECURITY_TOOL="${PROJECT_SOURCE_DIR}/deploy/security"
+  ROACHLAB_CLI_PATH="$<TARGET_FILE:roachlab>")
+add_dependencies(security_test roachlab)

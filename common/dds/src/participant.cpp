@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "roachlab/core/log.hpp"
+#include "roachlab/dds/security.hpp"
 
 namespace roachlab::dds {
 
@@ -123,6 +124,22 @@ class ParticipantCore {
     props.emplace_back(kPropertyService, cfg.service, true);
     props.emplace_back(kPropertyHost, cfg.host, true);
     props.emplace_back(kPropertyPid, std::to_string(::getpid()), true);
+    if (!cfg.security_dir.empty()) {
+      // The builtin plugins: PKI-DH authentication, permissions access control, AES-GCM-GMAC.
+      const SecurityBundle b = security_bundle(cfg.security_dir);
+      const auto set = [&](const char* key, const std::string& value) {
+        props.emplace_back(key, value);
+      };
+      set("dds.sec.auth.plugin", "builtin.PKI-DH");
+      set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + b.identity_ca);
+      set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + b.certificate);
+      set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + b.private_key);
+      set("dds.sec.access.plugin", "builtin.Access-Permissions");
+      set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + b.permissions_ca);
+      set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + b.governance);
+      set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + b.permissions);
+      set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    }
     if (cfg.super_client) {
       auto& discovery = pqos.wire_protocol().builtin.discovery_config;
       eprosima::fastdds::rtps::RemoteServerList_t servers;
@@ -137,7 +154,13 @@ class ParticipantCore {
                                                cfg.listener, fdds::StatusMask::none());
     if (participant_ == nullptr) {
       throw DdsError("could not create DDS participant " + name_ + " on domain " +
-                     std::to_string(cfg.domain_id) + " with profile " + profile);
+                     std::to_string(cfg.domain_id) + " with profile " + profile +
+                     (cfg.security_dir.empty()
+                          ? std::string()
+                          : " and security bundle " + cfg.security_dir +
+                                " (Fast DDS logs why: a certificate or key that does not load, "
+                                "a document not signed by the permissions CA, or permissions "
+                                "that do not grant this domain)"));
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -166,7 +189,8 @@ class ParticipantCore {
     fdds::Topic* t =
         participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (t == nullptr)
-      throw DdsError("could not create topic " + name);
+      throw DdsError("could not create topic " + name +
+                     " (with DDS Security, this identity's permissions may not grant it)");
     topics_.emplace(name, t);
     return t;
   }
@@ -359,7 +383,8 @@ WriterBase::WriterBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport 
   listener_ = std::make_unique<WriterListener>(*core_, topic_);
   writer_ = core_->publisher()->create_datawriter(t, qos, listener_.get(), fdds::StatusMask::all());
   if (writer_ == nullptr) {
-    throw DdsError("could not create writer on " + topic_ + " with QoS role " + std::string(role));
+    throw DdsError("could not create writer on " + topic_ + " with QoS role " + std::string(role) +
+                   " (with DDS Security, this identity's permissions may not allow publishing it)");
   }
 }
 
@@ -409,7 +434,8 @@ ReaderBase::ReaderBase(std::shared_ptr<ParticipantCore> core, fdds::TypeSupport 
   reader_ =
       core_->subscriber()->create_datareader(t, qos, listener_.get(), fdds::StatusMask::all());
   if (reader_ == nullptr) {
-    throw DdsError("could not create reader on " + topic_ + " with QoS role " + std::string(role));
+    throw DdsError("could not create reader on " + topic_ + " with QoS role " + std::string(role) +
+                   " (with DDS Security, this identity's permissions may not allow reading it)");
   }
 }
 

@@ -91,6 +91,11 @@ ServiceApp::ServiceApp(std::string service, std::string description)
       ->envname("ROACHLAB_TRANSPORT")
       ->check(CLI::IsMember({"default", "udp", "loopback", "shm"}))
       ->capture_default_str();
+  cli_.add_option("--security", security_dir_,
+                  "DDS Security bundle folder of this participant's identity, made by "
+                  "deploy/security (env ROACHLAB_SECURITY; empty: security off)")
+      ->envname("ROACHLAB_SECURITY")
+      ->check(CLI::ExistingDirectory);
   cli_.add_option("--host-name", host_, "Host name used in the participant name service@host")
       ->capture_default_str();
   cli_.add_option("--log-level", log_level_, "debug, info, warn, error or off")
@@ -156,6 +161,7 @@ dds::ParticipantSettings ServiceApp::participant_config() const {
   cfg.domain_id = domain_id_;
   cfg.qos_file = qos_file_;
   cfg.transport = transport_;
+  cfg.security_dir = security_dir_;
   return cfg;
 }
 

@@ -8,3 +8,6 @@ roachlab_add_gtest(wire_golden_test SOURCES wire_golden_test.cpp LIBS roachlab_t
   LABELS unit)
 target_compile_definitions(wire_golden_test PRIVATE
   ROACHLAB_WIRE_GOLDEN_PATH="${CMAKE_CURRENT_SOURCE_DIR}/wire_golden.txt")
+
+roachlab_add_gtest(security_docs_test SOURCES security_docs_test.cpp LIBS roachlab_dds
+  LABELS unit)

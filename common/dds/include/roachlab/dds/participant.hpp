@@ -59,6 +59,9 @@ struct ParticipantSettings {
   // ROS_DISCOVERY_SERVER is set, join those servers as a SUPER_CLIENT (which receives all
   // discovery data) instead of the CLIENT Fast DDS makes of every other participant.
   bool super_client = false;
+  // DDS Security: a bundle folder made by deploy/security (dds/security.hpp lists its files).
+  // Empty: no security (a participant that then cannot join a secured lab's domain).
+  std::string security_dir;
 };
 
 // Properties every roachlab participant announces (propagated in discovery), so that a monitor

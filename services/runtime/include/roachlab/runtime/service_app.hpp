@@ -71,6 +71,7 @@ class ServiceApp {
   int domain_id_ = 0;
   std::string qos_file_;
   std::string transport_ = "default";
+  std::string security_dir_;
   std::string host_;
   std::string log_level_ = "info";
 
