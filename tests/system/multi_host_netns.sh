@@ -11,16 +11,22 @@
 #   3. restarting the planner with deploy/lab resumes control: the robot walks again;
 #   4. host B's link goes down: the planner counts stale features (stale_feature_steps) and keeps
 #      driving on the last good ones (docs/planner.md); the link comes back.
+# The multicast run has DDS Security on (docs/security.md; `deploy/lab security-init` makes the
+# lab's CAs and a bundle per service and host): the test's own clients use host C's monitor
+# identity, and an uncertified `roachlab drive` / `roachlab status` on C must find nothing. The
+# server run is without security (Fast DDS 2.9.1 does not match secured clients through a
+# discovery server). --security off runs multicast without it too.
 # Figures are printed. Needs root (network namespaces). Label multihost (about 2 minutes):
 #   ctest --test-dir build -L multihost --output-on-failure
 # usage: multi_host_netns.sh --build DIR --probe BIN --model-tool BIN
-#                            [--discovery multicast|server|both] [--keep]
+#                            [--discovery multicast|server|both] [--security on|off] [--keep]
 #        multi_host_netns.sh --setup-only | --teardown SUFFIX   (namespaces for trying by hand)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 lab="$root/deploy/lab"
 manifest="$root/deploy/labs/sim-three-netns.toml"
 build="$root/build" probe="" model_tool="" modes="multicast server" keep=0 setup_only=0
+security=on
 teardown=""
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -28,6 +34,7 @@ while [ $# -gt 0 ]; do
     --probe) probe=$2; shift ;;
     --model-tool) model_tool=$2; shift ;;
     --discovery) case "$2" in both) modes="multicast server" ;; *) modes=$2 ;; esac; shift ;;
+    --security) security=$2; shift ;;
     --keep) keep=1 ;;
     --setup-only) setup_only=1 ;;
     --teardown) teardown=$2; shift ;;
@@ -145,10 +152,12 @@ check() { # description, condition...
   if "$@"; then echo "  ok: $what"; else fail "$what"; fi
 }
 
-# Every DDS client of the test (probe, roachlab status) runs on host C like the planner.
+# Every DDS client of the test (probe, roachlab status) runs on host C like the planner; with
+# security on, as C's monitor identity (read only).
 dds_env() {
   local e=(env ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml")
   [ "$mode" = server ] && e+=(ROS_DISCOVERY_SERVER=10.77.0.1:11811)
+  [ -n "${ROACHLAB_MH_SECURITY:-}" ] && e+=(ROACHLAB_SECURITY="$ROACHLAB_MH_SECURITY/identities/monitor@c")
   echo "${e[@]}"
 }
 on_c() { ip netns exec "$(ns_of c)" $(dds_env) "$@"; }
@@ -178,8 +187,13 @@ mkdir -p "$work/model"
 net_up
 for mode in $modes; do
   export ROACHLAB_MH_DISCOVERY=$mode
+  unset ROACHLAB_MH_SECURITY
+  if [ "$mode" = multicast ] && [ "$security" = on ]; then
+    export ROACHLAB_MH_SECURITY=$work/security
+    "$lab" "$manifest" security-init >/dev/null || fail "deploy/lab security-init"
+  fi
   echo
-  echo "== discovery: $mode"
+  echo "== discovery: $mode, security $([ -n "${ROACHLAB_MH_SECURITY:-}" ] && echo on || echo off)"
   if [ "$mode" = multicast ]; then set_multicast on; else set_multicast off; fi
   "$lab" "$manifest" start || fail "deploy/lab start"
 
@@ -209,6 +223,22 @@ for mode in $modes; do
   check "command deadline misses at the gateway <= ${max_miss}" le "$gw_miss" "$max_miss"
   check "command deadline misses at the planner <= ${max_miss}" le "$pl_miss" "$max_miss"
   check "features from host B reached the planner" ge "$feats" 10
+
+  if [ -n "${ROACHLAB_MH_SECURITY:-}" ]; then
+    # Security holds: without a bundle, host C neither drives the robot nor sees a service.
+    rc=0
+    ip netns exec "$(ns_of c)" env ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp \
+      ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml" "$build/services/roachlab/roachlab" \
+      --host-name c-evil --log-level warn drive --duration 1 --wait-ms 3000 \
+      >"$work/evil.txt" 2>&1 || rc=$?
+    check "an uncertified roachlab drive on C finds no gateway to command (exit $rc)" \
+      test "$rc" = 3
+    ip netns exec "$(ns_of c)" env ROACHLAB_DOMAIN=95 ROACHLAB_TRANSPORT=udp \
+      ROACHLAB_QOS_FILE="$root/deploy/qos/roachlab_qos.xml" "$build/services/roachlab/roachlab" \
+      --host-name c-evil --log-level warn status --wait-ms 2500 >"$work/nosec.txt" 2>&1 || true
+    check "an uncertified roachlab status on C sees no service" \
+      test "$(grep -c '@[abc] ' "$work/nosec.txt" || true)" = 0
+  fi
 
   if [ "$mode" = server ]; then
     # Multicast is really blocked: a participant that is not a client of the server sees nothing.

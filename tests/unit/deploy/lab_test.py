@@ -347,5 +347,61 @@ class Systemd(Tmp):
         self.assertIn("plain words", r.stderr)
 
 
+class Security(Tmp):
+    """[lab] security = DIR: every service gets its own bundle, status the host's monitor
+    identity; security-init makes them (dry run here; the real one runs in the multi-host test)."""
+
+    def secured(self, extra=""):
+        return self.manifest(MINIMAL.replace('transport = "udp"',
+                                             f'transport = "udp"\nsecurity = "{self.dir}/sec"\n'
+                                             + extra) +
+                             '[hosts.a.services.planner]\nflags = ["--planner", "diff"]\n')
+
+    def test_every_service_gets_its_bundle(self):
+        runs = dry_run(self.secured(), "start")
+        script = runs[0][1][-1]
+        self.assertIn(f"/services/sim/sim --host-name a --security {self.dir}/sec/identities/"
+                      "sim@a --seed 3", script)
+        self.assertIn(f"--security {self.dir}/sec/identities/planner@a --planner diff", script)
+        status = dry_run(self.secured(), "status")
+        self.assertIn(f"--security {self.dir}/sec/identities/monitor@a status", status[1][1][-1])
+        r = lab(self.secured(), "check")
+        self.assertIn(f"security {self.dir}/sec", r.stdout)
+        self.assertIn("security off", lab(self.manifest(MINIMAL), "check").stdout)
+
+    def test_security_init_makes_a_bundle_per_service_and_a_monitor(self):
+        r = lab(self.secured(), "security-init", "--dry-run")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lines = [shlex.split(x) for x in r.stdout.splitlines()]
+        self.assertEqual(lines[0][2:5], ["init", f"{self.dir}/sec", "--domains"])
+        issued = [(x[4], x[6]) for x in lines[1:]]
+        self.assertEqual(issued, [("sim@a", "sim"), ("planner@a", "planner"),
+                                  ("monitor@a", "monitor")])
+
+    def test_start_without_bundles_says_what_to_run(self):
+        m = self.secured()
+        r = lab(m, "start")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn(f"no security bundle {self.dir}/sec/identities/sim@a", r.stderr)
+        self.assertIn("security-init", r.stderr)
+
+    def test_bad_security_settings(self):
+        r = lab(self.manifest(MINIMAL.replace('transport = "udp"',
+                                              'transport = "udp"\nsecurity = "rel/dir"')),
+                "check")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("absolute folder path", r.stderr)
+        r = lab(self.secured('discovery = "server"\n[lab.discovery_server]\nhost = "a"\n'),
+                "check")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("security needs discovery = \"multicast\"", r.stderr)
+        r = lab(self.manifest(MINIMAL.replace('"--seed", "3"', '"--security", "/x"')), "check")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--security is set for the whole lab", r.stderr)
+        r = lab(self.manifest(MINIMAL), "security-init")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("needs [lab] security", r.stderr)
+
+
 if __name__ == "__main__":
     unittest.main()
