@@ -7,7 +7,8 @@
 #      desired vs executed path to out/,
 #   3. runs the live stack as separate processes over DDS — sim, radio_gateway, mocap and the
 #      planner with the learned model — 80 steps of the straight path (its cost and a plot of
-#      desired vs executed path, out/live_straight.png), then every service's health.
+#      desired vs executed path, out/live_straight.png), then every service's health. DDS
+#      Security is on: each process has its own identity (deploy/sim-lab.sh, docs/security.md).
 # usage: deploy/run-demo.sh [setup.sh options...]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -43,12 +44,14 @@ echo
 echo "== 3. the live stack over DDS: sim, radio_gateway, mocap, planner (default MPPI, straight path)"
 "$here/sim-lab.sh" start
 trap '"$here/sim-lab.sh" stop' EXIT
+planner_id=$("$here/sim-lab.sh" bundle planner)
+monitor_id=$("$here/sim-lab.sh" bundle monitor)
 sleep 2
-"$bin/planner/planner" --model "$out/carpet_plain.model" --path straight \
+"$bin/planner/planner" --security "$planner_id" --model "$out/carpet_plain.model" --path straight \
   --path-scale 0.5 --max-steps 80 --plot "$out/live_straight.png" >"$out/planner.log" 2>&1 &
 planner=$!
 sleep 12
-"$roachlab" status --counters || true
+"$roachlab" --security "$monitor_id" status --counters || true
 kill -TERM "$planner"
 wait "$planner" || true
 grep -E "the paper's cost|plot:" "$out/planner.log" | sed 's/^.*info: /planner: /' || {
