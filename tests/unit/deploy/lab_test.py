@@ -207,6 +207,7 @@ class CommandLines(unittest.TestCase):
         self.assertEqual(remote[:2], ["sh", "-c"])
         script = remote[2]
         self.assertIn("/home/roach/roachlab/build/services/mocap/mocap --host-name radio "
+                      "--security /var/lib/roachlab/sec/identities/mocap@radio "
                       "--server 192.168.1.10 --multicast --interface 192.168.1.20", script)
         self.assertIn("mkdir -p /var/tmp/roachlab/roach-lab/radio", script)
         self.assertNotIn("radio_gateway", script)
