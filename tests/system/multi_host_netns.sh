@@ -8,7 +8,8 @@
 #   1. the robot follows the path to its end with no deadline missed (gateway and planner);
 #   2. the planner is SIGKILLed while the robot walks: the legs stop within 300 ms (gateway
 #      failsafe, measured from the simulator's ground truth stamps) and deploy/lab reports it dead;
-#   3. restarting the planner with deploy/lab resumes control: the robot walks again;
+#   3. restarting the planner with deploy/lab resumes control: the robot walks again; then the
+#      radio gateway is SIGKILLed: deploy/lab's supervisor restarts it, the legs stop, it walks on;
 #   4. host B's link goes down: the planner counts stale features (stale_feature_steps) and keeps
 #      driving on the last good ones (docs/planner.md); the link comes back.
 # The multicast run has DDS Security on (docs/security.md; `deploy/lab security-init` makes the
@@ -162,8 +163,16 @@ dds_env() {
 }
 on_c() { ip netns exec "$(ns_of c)" $(dds_env) "$@"; }
 status_counters() { # -> $work/status.txt
-  on_c "$build/services/roachlab/roachlab" --host-name c-test --log-level warn status \
-    --counters --wait-ms 2500 >"$work/status.txt" 2>&1 || true
+  # A new participant may match a service only late in its 2.5 s window (with security, after a
+  # handshake with every participant) and so miss its once-a-second status: ask again, up to
+  # three times, until the gateway and the planner are both in it.
+  local i
+  for i in 1 2 3; do
+    on_c "$build/services/roachlab/roachlab" --host-name c-test --log-level warn status \
+      --counters --wait-ms 2500 >"$work/status.txt" 2>&1 || true
+    grep -q '^radio_gateway@' "$work/status.txt" && grep -q '^planner@' "$work/status.txt" &&
+      return 0
+  done
 }
 value() { # service counter (from $work/status.txt)
   awk -v s="$1@" -v c="$2" '$1 ~ "^"s {on=1; next} /^[^ ]/ {on=0} on && $1 == c {print $3}' \
@@ -266,6 +275,21 @@ for mode in $modes; do
   walked=$(awk '$1 == "walked_m" {print $2}' "$work/walk.txt")
   echo "after the restart the robot walked $walked m in 3 s"
   check "the restarted planner drives the robot again" fgt "$walked" 0.2
+
+  # 3b. Kill the radio gateway on A while the robot walks: deploy/lab's supervisor starts it
+  #     again 0.5 s later and a starting gateway stops the motors first (the firmware has no
+  #     watchdog: a dead gateway leaves the legs at their last setpoint).
+  on_c "$probe" --host-name c-probe --log-level warn \
+    --kill-pid-file "$run_dir/a/radio_gateway.child.pid" >"$work/gwkill.txt" 2>&1 ||
+    { cat "$work/gwkill.txt"; fail "legs did not stop after the gateway was killed"; }
+  ms=$(awk '$1 == "legs_stopped_ms" {print $2}' "$work/gwkill.txt")
+  check "a killed gateway is restarted and stops the legs within 1500 ms ($ms ms)" fle "$ms" 1500
+  check "the supervisor logged the restart" grep -q "supervise: radio_gateway" \
+    "$run_dir/a/radio_gateway.log"
+  on_c "$probe" --host-name c-probe --log-level warn --walk-seconds 3 >"$work/walk.txt" 2>&1 ||
+    { cat "$work/walk.txt"; fail "probe"; }
+  walked=$(awk '$1 == "walked_m" {print $2}' "$work/walk.txt")
+  check "the restarted gateway drives the robot again ($walked m in 3 s)" fgt "$walked" 0.2
 
   # 4. Cut host B's link: stale features, fallback to the last good ones.
   status_counters

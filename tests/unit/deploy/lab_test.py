@@ -291,6 +291,57 @@ class Processes(Tmp):
         r = lab(m, "status", "--no-dds")
         self.assertIn("h/sim: stopped", r.stdout)
 
+    def test_a_dead_gateway_is_back_within_a_second(self):
+        # The stand-in records every start; one that ignores SIGTERM checks the KILL escalation.
+        self.fake("radio_gateway", f'echo "$$" >>"{self.dir}/starts"; exec sleep 60')
+        self.fake("mocap", f'echo "$$" >>"{self.dir}/mocap_starts"; exec sleep 60')
+        m = self.manifest(f"""
+            [lab]
+            name = "r"
+            domain = 97
+            transport = "loopback"
+            run_dir = "{self.dir}/run"
+            stop_grace_s = 1
+            [hosts.h]
+            address = "127.0.0.1"
+            build = "{self.dir}/build"
+            [hosts.h.services.radio_gateway]
+            [hosts.h.services.mocap]
+        """)
+        run = self.dir / "run" / "r" / "h"
+        r = lab(m, "start")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        starts = lambda f="starts": [int(x) for x in (self.dir / f).read_text().split()]
+        for _ in range(50):
+            if (self.dir / "starts").exists() and (self.dir / "mocap_starts").exists():
+                break
+            time.sleep(0.05)
+        first = starts()[0]
+        self.assertEqual(int((run / "radio_gateway.child.pid").read_text()), first)
+        gaps = []
+        for kill in range(3):
+            os.kill(starts()[-1], 9)
+            t0 = time.monotonic()
+            while len(starts()) < kill + 2 and time.monotonic() - t0 < 3:
+                time.sleep(0.02)
+            gaps.append(time.monotonic() - t0)
+        self.assertEqual(len(starts()), 4, gaps)
+        self.assertLess(max(gaps), 1.0, gaps)
+        self.assertIn("supervise: radio_gateway", (run / "radio_gateway.log").read_text())
+        r = lab(m, "status", "--no-dds")
+        self.assertIn("h/radio_gateway: running", r.stdout)
+        # mocap is not supervised by default: a killed one stays dead.
+        os.kill(starts("mocap_starts")[0], 9)
+        time.sleep(1.2)
+        self.assertEqual(len(starts("mocap_starts")), 1)
+        last = starts()[-1]
+        r = lab(m, "stop")
+        self.assertIn("h/radio_gateway: stopped", r.stdout)
+        time.sleep(0.7)
+        self.assertEqual(len(starts()), 4, "the gateway was started again after stop")
+        with self.assertRaises(ProcessLookupError):
+            os.kill(last, 0)
+
     def test_missing_binary(self):
         m = self.manifest(MINIMAL.replace('address = "10.0.0.1"',
                                           f'address = "10.0.0.1"\nbuild = "{self.dir}/none"\n'
@@ -315,7 +366,7 @@ class Systemd(Tmp):
         for line in ("After=network-online.target roachlab-discovery-server.service",
                      "Wants=network-online.target", "EnvironmentFile=/etc/roachlab/%i.env",
                      f"ExecStart={self.dir}/build/services/%i/%i $ROACHLAB_ARGS",
-                     "Restart=on-failure", "RestartSec=2", "TimeoutStopSec=5"):
+                     "Restart=on-failure", "RestartSec=500ms", "TimeoutStopSec=5"):
             self.assertIn(line, unit)
         self.assertNotIn("discovery-server", (out / "b" / "roachlab@.service").read_text())
         env_sim = (out / "a" / "env" / "sim.env").read_text().splitlines()
