@@ -332,7 +332,10 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
   const double tele_age = inputs.telemetry ? inputs.telemetry_age_s : -1.0;
   const double feat_age = in.features ? age_s(in.features->capture_time_ns(), now) : -1.0;
   auto stop = [&](StopReason reason) {
-    send({0.0, 0.0}, true, reason);
+    if (planning::withholds_command(reason, sequence_ > 0))
+      ++status_.counter("withheld_commands");
+    else
+      send({0.0, 0.0}, true, reason);
     publish_status(nullptr, false, reason, pose_age, tele_age, feat_age);
     ++status_.counter("stopped_steps");
     // A stop for stale or invalid inputs after the path started (and before it ended) breaks

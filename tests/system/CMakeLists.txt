@@ -48,6 +48,12 @@ roachlab_system_test(gateway_reconnect_test SOURCE gateway_reconnect_test.cpp LI
 roachlab_system_test(recorder_test SOURCE recorder_test.cpp LIBS roachlab_data
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)
+roachlab_system_test(planner_failover_test SOURCE planner_failover_test.cpp LIBS roachlab_twin
+  LABEL long TIMEOUT 300
+  BINARIES radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH)
+roachlab_system_test(gateway_failsafe_trials_test SOURCE gateway_failsafe_trials_test.cpp
+  LIBS roachlab_twin LABEL long TIMEOUT 200
+  BINARIES radio_gateway=RADIO_GATEWAY_PATH roachlab=ROACHLAB_PATH)
 roachlab_system_test(planner_soak_test SOURCE planner_soak_test.cpp LABEL long TIMEOUT 400
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)

@@ -43,6 +43,10 @@ bool is_input_fault(StopReason r) {
          r == StopReason::kTelemetryTooOld || r == StopReason::kStateNotAvailable;
 }
 
+bool withholds_command(StopReason r, bool has_commanded) {
+  return !has_commanded && (r == StopReason::kNoPose || r == StopReason::kNoTelemetry);
+}
+
 bool is_normal_stop(StopReason r) {
   return r == StopReason::kNone || r == StopReason::kModeStop || r == StopReason::kWaitingForPath ||
          r == StopReason::kPathFinished || r == StopReason::kStepLimit;

@@ -4,7 +4,7 @@
 // from creating the participants to the first match (authentication adds a handshake).
 //
 //   build/tests/bench/dds/security_latency_bench [--pings 2000] [--rate-hz 200] [--lab DIR]
-//                                                [--domain 100]
+//                                                [--domain 101]
 // --lab: a security folder made by deploy/security with identities planner@bench and
 // radio_gateway@bench; without it one is made in a temporary folder (needs openssl).
 #include <sys/wait.h>
@@ -35,7 +35,7 @@ struct Flags {
   int pings = 2000;
   double rate_hz = 200.0;
   std::string lab;
-  int domain = 100;
+  int domain = 101;
 };
 
 rdds::ParticipantSettings config(const std::string& service, const Flags& f,

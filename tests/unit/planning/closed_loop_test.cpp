@@ -86,6 +86,19 @@ TEST(PlanningClosedLoop, StopReasonTexts) {
   EXPECT_FALSE(rp::is_normal_stop(StopReason::kLeftArena));
   EXPECT_FALSE(rp::is_normal_stop(StopReason::kPoseTooOld));
   EXPECT_FALSE(rp::is_normal_stop(StopReason::kNoTelemetry));
+
+  // A newcomer waiting for its first inputs writes nothing (a hot standby keeps driving); once it
+  // has commanded, or for any other reason, the stop is written.
+  EXPECT_TRUE(rp::withholds_command(StopReason::kNoPose, false));
+  EXPECT_TRUE(rp::withholds_command(StopReason::kNoTelemetry, false));
+  EXPECT_FALSE(rp::withholds_command(StopReason::kNoPose, true));
+  EXPECT_FALSE(rp::withholds_command(StopReason::kNoTelemetry, true));
+  for (const auto r : {StopReason::kModeStop, StopReason::kPoseTooOld, StopReason::kTrackingInvalid,
+                       StopReason::kTelemetryTooOld, StopReason::kStateNotAvailable,
+                       StopReason::kWaitingForPath, StopReason::kPathFinished,
+                       StopReason::kLeftArena, StopReason::kStepLimit, StopReason::kShuttingDown}) {
+    EXPECT_FALSE(rp::withholds_command(r, false)) << rp::to_string(r);
+  }
 }
 
 TEST(PlanningClosedLoop, EachInputStopReason) {

@@ -57,6 +57,12 @@ std::string to_string(StopReason reason, const InputLimits& limits = {});
 // Stale, missing-in-the-middle or invalid inputs: a stop the controller did not choose
 // (kPoseTooOld, kTrackingInvalid, kTelemetryTooOld, kStateNotAvailable).
 bool is_input_fault(StopReason reason);
+// A planner that has sent no command since it started writes none while it waits for its first
+// pose and telemetry (kNoPose, kNoTelemetry): on the EXCLUSIVE command topic a newcomer's stop
+// would take over from a hot standby that is driving and halt the legs, and a lone planner
+// leaves the gateway's failsafe in charge (it stops the legs 250 ms after the last command).
+// Every other stop is written.
+bool withholds_command(StopReason reason, bool has_commanded);
 // Stopped as normal operation (kNone, kModeStop, kWaitingForPath, kPathFinished, kStepLimit);
 // the others are safety stops (the planner reports DEGRADED).
 bool is_normal_stop(StopReason reason);
