@@ -16,9 +16,8 @@
 #include <thread>
 #include <vector>
 
-#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/twin/realtime_twin.hpp"
+#include "twin_stack.hpp"
 
 namespace {
 
@@ -55,14 +54,8 @@ double ms(Clock::duration d) {
 }
 
 TEST(PlannerFailover, TwentyKillsOfThePrimaryWhileFollowingAPath) {
-  roachlab::twin::TwinSettings cfg;
-  cfg.seed = 5;
-  cfg.start = {-4.0, 0.0, 0.0};
-  cfg.radio_link = "/tmp/roachlab_failover_test_" + std::to_string(getpid()) + "/radio0";
-  roachlab::twin::NatnetServerSettings natnet;
-  natnet.command_port = 0;
-  cfg.natnet = natnet;
-  roachlab::twin::RealtimeTwin twin(cfg);
+  roachlab::twin::RealtimeTwin twin(
+      roachlab::test::twin_with_natnet(5, {-4.0, 0.0, 0.0}, "failover_test"));
   twin.start();
 
   roachlab::dds::Participant participant(roachlab::test::loopback_config("failover_test", kDomain));
@@ -79,10 +72,8 @@ TEST(PlannerFailover, TwentyKillsOfThePrimaryWhileFollowingAPath) {
   auto with = [](std::vector<std::string> v) {
     return roachlab::test::service_argv(std::move(v), kDomain);
   };
-  ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}));
-  ChildProcess mocap(
-      with({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
-            std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1"}));
+  ChildProcess gateway(roachlab::test::gateway_argv(RADIO_GATEWAY_PATH, twin, kDomain));
+  ChildProcess mocap(roachlab::test::mocap_argv(MOCAP_PATH, twin, kDomain));
   // A 9.75 m straight path in 0.25 m segments (the whole run walks most of it).
   auto planner = [&](const char* strength, const char* host) {
     return with({PLANNER_PATH, "--planner", "diff", "--path", "straight", "--path-scale", "0.25",
@@ -95,6 +86,9 @@ TEST(PlannerFailover, TwentyKillsOfThePrimaryWhileFollowingAPath) {
   while (Clock::now() < give_up && twin.snapshot().truth.crank_rate[0] < 12.0)
     std::this_thread::sleep_for(10ms);
   ASSERT_GE(twin.snapshot().truth.crank_rate[0], 12.0) << "the standby never drove the robot";
+  while (Clock::now() < give_up && log.copy().empty())
+    std::this_thread::sleep_for(10ms);
+  ASSERT_FALSE(log.copy().empty()) << "the test's reader received no command";
   const std::string standby_writer = log.copy().front().writer;
 
   std::vector<double> gaps;

@@ -13,9 +13,8 @@
 #include <thread>
 #include <vector>
 
-#include "harness.hpp"
 #include "process.hpp"
-#include "roachlab/twin/realtime_twin.hpp"
+#include "twin_stack.hpp"
 
 namespace {
 
@@ -30,14 +29,8 @@ struct Delivered {
 };
 
 TEST(PlannerStandby, TheStandbyTakesOverWhenThePrimaryDies) {
-  roachlab::twin::TwinSettings cfg;
-  cfg.seed = 4;
-  cfg.start = {-1.0, 0.0, 0.0};
-  cfg.radio_link = "/tmp/roachlab_standby_test_" + std::to_string(getpid()) + "/radio0";
-  roachlab::twin::NatnetServerSettings natnet;
-  natnet.command_port = 0;
-  cfg.natnet = natnet;
-  roachlab::twin::RealtimeTwin twin(cfg);
+  roachlab::twin::RealtimeTwin twin(
+      roachlab::test::twin_with_natnet(4, {-1.0, 0.0, 0.0}, "standby_test"));
   twin.start();
 
   roachlab::dds::Participant participant(roachlab::test::loopback_config("standby_test", kDomain));
@@ -57,10 +50,8 @@ TEST(PlannerStandby, TheStandbyTakesOverWhenThePrimaryDies) {
   auto with = [](std::vector<std::string> v) {
     return roachlab::test::service_argv(std::move(v), kDomain);
   };
-  ChildProcess gateway(with({RADIO_GATEWAY_PATH, "--device", twin.radio_device()}));
-  ChildProcess mocap(
-      with({MOCAP_PATH, "--server", "127.0.0.1", "--command-port",
-            std::to_string(twin.natnet_command_port()), "--interface", "127.0.0.1"}));
+  ChildProcess gateway(roachlab::test::gateway_argv(RADIO_GATEWAY_PATH, twin, kDomain));
+  ChildProcess mocap(roachlab::test::mocap_argv(MOCAP_PATH, twin, kDomain));
   const std::vector<std::string> planner{PLANNER_PATH, "--planner",    "diff", "--path",
                                          "straight",   "--path-scale", "0.6"};
   auto primary_args = planner;
