@@ -5,7 +5,7 @@
 #   interop      other DDS vendors reading our topics              (ctest -L interop)
 #   fuzz-smoke   short libFuzzer runs                               (ctest -L fuzz-smoke)
 #   calibration  the twin's scored cells against the real robot       (ctest -L calibration)
-#   long         the 60 s MPC soak over DDS                           (ctest -L long)
+#   long         60 s MPC soak, 20 planner failovers, 10 failsafe kills (ctest -L long)
 #   multihost    three hosts as network namespaces                    (ctest -L multihost)
 #   parity       lockstep vs DDS, ~8 min                              (ctest -L parity)
 # deploy/run-tests.sh (CI) runs every label but parity, in stages; docs in README.md "Tests".
