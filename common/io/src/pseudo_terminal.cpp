@@ -41,7 +41,10 @@ PseudoTerminal::PseudoTerminal(const std::string& link_path) {
   fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
   if (!link_path.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(link_path).parent_path(), ec);
+    const auto parent = std::filesystem::path(link_path).parent_path();
+    if (!parent.empty() && !std::filesystem::exists(parent, ec))
+      created_dir_ = parent.string();  // ours to remove again, once empty
+    std::filesystem::create_directories(parent, ec);
     // Only a link (a stale one of an earlier run) is replaced; a file or directory at the path
     // is somebody's data, never removed.
     const auto st = std::filesystem::symlink_status(link_path, ec);
@@ -72,6 +75,10 @@ PseudoTerminal::~PseudoTerminal() {
     if (std::filesystem::is_symlink(std::filesystem::symlink_status(link_path_, ec)) &&
         std::filesystem::read_symlink(link_path_, ec) == slave_path_)
       std::filesystem::remove(link_path_, ec);
+    // The folder this terminal created for its link, if nothing else is in it now (remove() does
+    // not delete a folder that is not empty).
+    if (!created_dir_.empty())
+      std::filesystem::remove(created_dir_, ec);
   }
   if (slave_keepalive_ >= 0)
     ::close(slave_keepalive_);

@@ -61,6 +61,20 @@ TEST(PseudoTerminal, SymlinkPointsAtTheSlaveAndIsRemoved) {
     EXPECT_EQ(read_n_from(port, sizeof(hello)), std::vector<std::uint8_t>(hello, hello + 5));
   }
   EXPECT_FALSE(std::filesystem::exists(link));
+  // The folder it made for the link goes too; a folder that was there already, or that holds
+  // something else by then, stays.
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(link).parent_path()));
+  const std::filesystem::path dir = std::filesystem::path(link).parent_path();
+  std::filesystem::create_directories(dir);
+  { roachlab::io::PseudoTerminal pty((dir / "radio0").string()); }
+  EXPECT_TRUE(std::filesystem::is_directory(dir)) << "a folder it did not make was removed";
+  std::filesystem::remove(dir);
+  {
+    roachlab::io::PseudoTerminal pty((dir / "radio0").string());
+    std::ofstream(dir / "log") << "kept";
+  }
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir / "log"));
+  std::filesystem::remove_all(dir);
 }
 
 // A file at the link path is somebody's data: the terminal refuses it and leaves it alone; a

@@ -38,6 +38,7 @@ class PseudoTerminal : public ByteStream {
   int slave_keepalive_ = -1;  // keeps the pty from hanging up between gateway connections
   std::string slave_path_;
   std::string link_path_;
+  std::string created_dir_;  // the link's folder when this terminal created it
 };
 
 }  // namespace roachlab::io
