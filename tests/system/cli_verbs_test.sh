@@ -28,6 +28,11 @@
 #   experiments     an unknown --only exits 2 (its main path is experiments.smoke_suite)
 #   dataset recover rows a killed recorder left after the committed ones are cut off and the set
 #                   loads; a file cut into its committed rows is refused
+#   security        roles, governance and permissions print; an unknown role, a bad domain range
+#                   and an empty subject exit 2; deploy/security issues and verifies a bundle,
+#                   refuses to issue before init and finds a permissions document of another lab;
+#                   --security with a missing folder exits 2, with an incomplete bundle names the
+#                   missing files
 # usage: cli_verbs_test.sh <roachlab> <lab_logs_dir>
 set -euo pipefail
 roachlab=$1 logs=$2
@@ -259,6 +264,53 @@ fi
 cp -r sim short
 truncate -s $(($(stat -c %s sim/steps.npy) - 1000)) short/steps.npy
 expect_error 1 "committed rows are lost" dataset recover short
+
+# ---- security
+sec_tool="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/deploy/security"
+"$roachlab" security roles >roles.txt
+if grep -q '^planner: ' roles.txt && grep -q '^monitor: ' roles.txt; then
+  pass "security roles lists the planner and monitor roles"
+else
+  fail "security roles: $(head -c 300 roles.txt)"
+fi
+"$roachlab" security governance --domains 7 >gov.xml
+if grep -q '<id>7</id>' gov.xml; then
+  pass "security governance --domains 7 covers domain 7"
+else
+  fail "security governance --domains 7"
+fi
+expect_error 2 "unknown security role 'root'" security permissions --role root --subject CN=x
+expect_error 2 "not within 0-232" security governance --domains 9-3
+expect_error 2 "subject name" security permissions --role planner --subject ""
+rc=0
+bash "$sec_tool" issue lab planner@t --role planner --roachlab "$roachlab" >/dev/null 2>err.txt || rc=$?
+if [ "$rc" = 2 ] && grep -q "has no CAs" err.txt; then
+  pass "deploy/security issue before init -> exit 2"
+else
+  fail "deploy/security issue before init: exit $rc, $(cat err.txt)"
+fi
+for l in lab other; do
+  bash "$sec_tool" init "$l" --roachlab "$roachlab" >/dev/null
+  bash "$sec_tool" issue "$l" planner@t --role planner --roachlab "$roachlab" >/dev/null
+done
+bash "$sec_tool" verify lab/identities/planner@t >verify.txt 2>&1 || true
+if grep -q "CN=planner@t,O=roachlab" verify.txt; then
+  pass "deploy/security verify: the bundle's chain and signatures hold"
+else
+  fail "deploy/security verify of a fresh bundle"
+fi
+cp other/identities/planner@t/permissions.p7s lab/identities/planner@t/permissions.p7s
+rc=0
+bash "$sec_tool" verify lab/identities/planner@t >/dev/null 2>err.txt || rc=$?
+if [ "$rc" = 2 ] && grep -q "permissions.p7s is not signed by" err.txt; then
+  pass "deploy/security verify finds another lab's permissions document"
+else
+  fail "deploy/security verify of a foreign document: exit $rc, $(cat err.txt)"
+fi
+expect_error 2 "does not exist" --security nowhere status --wait-ms 100
+mkdir -p halfbundle
+cp other/identities/planner@t/cert.pem halfbundle/
+expect_error 1 "lacks readable identity_ca.pem, key.pem" --security halfbundle status --wait-ms 100
 
 if [ "$fails" -ne 0 ]; then
   echo "$fails check(s) failed"
