@@ -18,6 +18,15 @@
 #include "roachlab/dds/participant.hpp"
 #include "roachlab/dds/topics.hpp"
 
+// The sanitizer build's leak check, for this binary only: Debian's Fast DDS 2.9.1 security plugin
+// (PKI-DH) leaks identity handles and OpenSSL objects on the failure paths these tests take on
+// purpose (a participant whose permissions are refused, handshakes with another CA's identity):
+// 11 kB in 240 allocations, all allocated inside libcrypto / libfastrtps. LeakSanitizer asks for
+// this hook; other builds never call it.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libcrypto.so\nleak:libfastrtps.so\n";
+}
+
 namespace {
 using namespace std::chrono_literals;
 namespace rdds = roachlab::dds;
