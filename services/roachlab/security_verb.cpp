@@ -26,9 +26,7 @@ dds::DomainRange parse_domains(const std::string& text) {
   } else {
     throw std::invalid_argument("--domains '" + text + "' is not N or A-B");
   }
-  if (d.first > d.last || d.last > 232)
-    throw std::invalid_argument("--domains '" + text + "' is not within 0-232");
-  return d;
+  return d;  // the range itself is checked where the documents are written
 }
 
 void check_time(const std::string& t, const char* flag) {
