@@ -3,6 +3,7 @@
 # can link them freely.
 add_subdirectory(core)      # roachlab_core: time, logging sink
 add_subdirectory(dds)       # roachlab_dds: participant, QoS profiles, typed endpoints, topics
+add_subdirectory(bag)       # roachlab_bag: MCAP files (write, read) for recordings of the topics
 add_subdirectory(io)        # roachlab_io: serial ports, pseudo-terminals, UDP sockets
 add_subdirectory(protocol)  # roachlab_protocol: XBee API frames, robot payloads, NatNet
 add_subdirectory(state)     # roachlab_state: the 24-value robot state and its assembly

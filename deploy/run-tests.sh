@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Sets up (deploy/setup.sh: Debian packages + build) and runs every test stage CI runs, printing
 # each stage's time:
-#   build       deploy/setup.sh into build/
+#   build       deploy/setup.sh into build/, then the test-only verification tools: Node.js and
+#               npm from Debian if npm is missing, and tests/js's pinned packages (npm ci from
+#               tests/js/package-lock.json: Foxglove's MCAP reader and IDL decoder)
 #   unit        ctest -L unit, in parallel
 #   default     integration, interop, system, calibration, tshark and the experiments smoke,
 #               serially (DDS deadlines and processes are timing-sensitive)
@@ -75,8 +77,18 @@ print_timings() {
 ctest_() { ctest --output-on-failure --no-tests=error "$@"; }
 jobs=$(nproc)
 
+test_tools() {
+  if ! command -v npm >/dev/null; then
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo=sudo
+    $sudo apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends nodejs npm
+  fi
+  npm ci --prefix "$root/tests/js" --no-audit --no-fund --loglevel=error
+}
 if want build; then
-  stage build "$here/setup.sh" "${setup_args[@]+"${setup_args[@]}"}"
+  build_stage() { "$here/setup.sh" "${setup_args[@]+"${setup_args[@]}"}" && test_tools; }
+  stage build build_stage
 fi
 if want unit; then
   stage unit ctest_ --test-dir "$build_dir" -j "$jobs" -L unit -LE long

@@ -32,6 +32,7 @@ add_dependencies(roachlab_test_samples roachlab_samples_generated)
 
 add_subdirectory(unit/core)
 add_subdirectory(unit/dds)
+add_subdirectory(unit/bag)
 add_subdirectory(unit/io)
 add_subdirectory(unit/radio)
 add_subdirectory(unit/mocap)

@@ -1,9 +1,10 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(roachlab main.cpp experiments_verb.cpp learning_verbs.cpp monitor_verbs.cpp
-                        record_verb.cpp security_verb.cpp)
+                        record_verb.cpp security_verb.cpp bag_verb.cpp)
 target_compile_definitions(roachlab PRIVATE ROACHLAB_VERSION="${PROJECT_VERSION}")
 target_include_directories(roachlab SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(roachlab PRIVATE roachlab_runtime roachlab_data roachlab_planning
                                        roachlab_planner_options roachlab_topic_inputs
-                                       roachlab_experiments roachlab_monitor
+                                       roachlab_experiments roachlab_monitor roachlab_bag
+                                       roachlab_idl_text
                                        ${OpenCV_LIBS} roachlab_warnings)

@@ -22,6 +22,8 @@ void add_experiments_verb(CLI::App& app, std::vector<Verb>& verbs);
 void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 // `roachlab monitor participants|topics|rates|echo|health` (docs/monitor.md).
 void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
+// `roachlab bag record|play|info`: MCAP recordings of the topics (docs/recording.md).
+void add_bag_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 // `roachlab security roles|governance|permissions` (docs/security.md).
 void add_security_verb(CLI::App& app, std::vector<Verb>& verbs);
 

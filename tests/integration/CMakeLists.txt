@@ -42,3 +42,8 @@ target_compile_definitions(security_test PRIVATE ROACHLAB_QOS_FILE_PATH="${ROACH
   ROACHLAB_SECURITY_TOOL="${PROJECT_SOURCE_DIR}/deploy/security"
   ROACHLAB_CLI_PATH="$<TARGET_FILE:roachlab>")
 add_dependencies(security_test roachlab)
+
+roachlab_add_gtest(serialized_endpoints_test SOURCES serialized_endpoints_test.cpp
+  LIBS roachlab_dds LABELS integration TIMEOUT 60)
+target_compile_definitions(serialized_endpoints_test PRIVATE
+  ROACHLAB_QOS_FILE_PATH="${ROACHLAB_QOS_FILE}")

@@ -108,3 +108,11 @@ add_test(NAME system.cli_verbs_main_paths_and_errors
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_verbs_test.sh" $<TARGET_FILE:roachlab>
           "${ROACHLAB_SHARED_DIR}/data/velociroach-lab")
 set_tests_properties(system.cli_verbs_main_paths_and_errors PROPERTIES LABELS "system" TIMEOUT 180)
+
+# `roachlab bag record | play | info` on the simulator stack, the files read by Foxglove's
+# @mcap/core and decoded by @foxglove/omgidl-serialization (tests/js, installed by the test
+# set-up; ~35 s).
+add_test(NAME system.bag_record_play_info
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/bag_test.sh" $<TARGET_FILE:roachlab> $<TARGET_FILE:sim>
+          $<TARGET_FILE:radio_gateway> $<TARGET_FILE:mocap> "${PROJECT_SOURCE_DIR}/tests/js")
+set_tests_properties(system.bag_record_play_info PROPERTIES LABELS "system" TIMEOUT 180)

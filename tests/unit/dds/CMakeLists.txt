@@ -11,3 +11,6 @@ target_compile_definitions(wire_golden_test PRIVATE
 
 roachlab_add_gtest(security_docs_test SOURCES security_docs_test.cpp LIBS roachlab_dds
   LABELS unit)
+
+roachlab_add_gtest(host_time_fields_test SOURCES host_time_fields_test.cpp
+  LIBS roachlab_dds roachlab_idl_text LABELS unit)

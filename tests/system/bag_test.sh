@@ -1,0 +1,191 @@
+#!/usr/bin/env bash
+# `roachlab bag record | play | info` against the simulator stack (sim, radio_gateway, mocap as
+# real processes on loopback DDS), with the recordings checked by Foxglove's own readers
+# (tests/js/mcap_check.mjs: @mcap/core, @foxglove/omgidl-serialization). Asserts:
+#   record    a live run (poses, telemetry, statuses, ground truth, and commands from
+#             `roachlab drive --left 1.5 --right -2.25`) gives a complete file that @mcap/core
+#             reads through its stream and its index alike, every message decodes against the
+#             IDL schema in the file and re-encodes to the recorded bytes, and the commands decode
+#             to the values driven
+#   kill -9   a recorder killed mid-run leaves a file both readers read up to its last chunk:
+#             `bag info` says incomplete and counts what @mcap/core reads
+#   play      with the stack stopped, the recording played back: the monitor sees the same
+#             topics at the same rates as it did live (sensor streams within 15%, the 1 Hz
+#             statuses within 35% over the 3 s window), a recorder of the playback
+#             gets the same number of poses, with host-clock times moved to the playback's now;
+#             motor commands are not played unless named, and are when named
+#   errors    an unknown topic, an existing --out, a file that is not MCAP: clear errors
+# usage: bag_test.sh <roachlab> <sim> <radio_gateway> <mocap> <tests/js dir>
+set -euo pipefail
+abs() { (cd "$(dirname "$1")" && echo "$(pwd)/$(basename "$1")"); }
+roachlab=$(abs "$1") sim=$(abs "$2") gateway=$(abs "$3") mocap=$(abs "$4") js=$(abs "$5")
+work=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]+"${pids[@]}"}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+cd "$work"
+export ROACHLAB_DOMAIN=65 ROACHLAB_TRANSPORT=loopback
+fails=0
+pass() { echo "ok: $*"; }
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+if [ ! -d "$js/node_modules/@mcap/core" ]; then
+  echo "FAIL: $js/node_modules is missing: the test set-up installs it (npm ci --prefix $js)"
+  exit 1
+fi
+check() { node "$js/mcap_check.mjs" "$@"; }
+# json <file> <python expression over j>
+json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"; }
+
+port=$((20000 + $$ % 20000))
+"$sim" --seed 3 --radio-link "$work/radio0" --natnet-port "$port" --camera-rate 0 \
+  --arena 1x1:6:carpet >sim.log 2>&1 &
+pids+=($!)
+sleep 1
+"$gateway" --device "$work/radio0" >gateway.log 2>&1 &
+pids+=($!)
+"$mocap" --server 127.0.0.1 --command-port "$port" --interface 127.0.0.1 >mocap.log 2>&1 &
+pids+=($!)
+sleep 2
+for p in "${pids[@]}"; do
+  kill -0 "$p" 2>/dev/null || { tail -n 3 ./*.log; echo "FAIL: a service of the stack exited"; exit 1; }
+done
+
+# ---- record a live run
+"$roachlab" bag record --out live.mcap --duration 7 --chunk-age-ms 300 >record.out 2>record.err &
+rec=$!
+sleep 1.5
+"$roachlab" monitor rates --window 3 --json >live_rates.json &
+mon=$!
+"$roachlab" drive --left 1.5 --right -2.25 --rate 20 --duration 2 >drive.out 2>&1 ||
+  fail "roachlab drive: $(cat drive.out)"
+wait "$mon" || true
+wait "$rec" || fail "bag record exited $?: $(cat record.err)"
+if "$roachlab" bag info live.mcap >info.txt; then
+  pass "bag info: $(grep -E '^(state|duration|messages)' info.txt | tr -s ' ' | paste -sd';')"
+else
+  fail "bag info live.mcap: $(cat info.txt)"
+fi
+if check live.mcap >live.json 2>check.err; then
+  pass "@mcap/core read live.mcap: $(json live.json '"%d messages, %d chunks, indexed %s" % (j["messages"], j["chunks"], j["indexed"])')"
+  got=$(json live.json '"%s %s %d" % (j["topics"]["roach/motor_command"]["first"]["left_rate_hz"], j["topics"]["roach/motor_command"]["first"]["right_rate_hz"], j["topics"]["roach/motor_command"]["count"])')
+  read -r left right ncmd <<<"$got"
+  if [ "$left" = 1.5 ] && [ "$right" = -2.25 ] && [ "$ncmd" -ge 40 ]; then
+    pass "commands decode to the driven values: $ncmd x ($left, $right)"
+  else
+    fail "commands decoded as $got"
+  fi
+  for t in roach/rigid_body_pose roach/robot_telemetry roach/service_status roach/sim/ground_truth; do
+    n=$(json live.json "j['topics'].get('$t', {}).get('count', 0)")
+    [ "$n" -gt 10 ] && pass "$t: $n messages" || fail "$t: $n messages"
+  done
+else
+  fail "@mcap/core on live.mcap: $(cat check.err)"
+fi
+
+# ---- a recorder killed with -9
+"$roachlab" bag record --out killed.mcap --chunk-age-ms 200 >/dev/null 2>&1 &
+rec=$!
+sleep 3
+kill -9 "$rec"
+wait "$rec" 2>/dev/null || true
+rc=0
+"$roachlab" bag info killed.mcap >killed_info.txt || rc=$?
+n_info=$(sed -n 's/^messages: *\([0-9]*\) .*/\1/p' killed_info.txt)
+if [ "$rc" -eq 1 ] && grep -q "incomplete" killed_info.txt && [ "${n_info:-0}" -gt 100 ]; then
+  pass "killed recording: $(grep '^state' killed_info.txt | cut -c1-120); $n_info messages"
+else
+  fail "bag info on the killed recording (exit $rc): $(cat killed_info.txt)"
+fi
+if check killed.mcap --truncated >killed.json 2>check.err; then
+  n_js=$(json killed.json 'j["messages"]')
+  [ "$n_js" = "$n_info" ] && pass "@mcap/core reads the same $n_js messages of the killed file" ||
+    fail "@mcap/core reads $n_js messages of the killed file, bag info $n_info"
+else
+  fail "@mcap/core on killed.mcap: $(cat check.err)"
+fi
+
+# ---- play back with the stack stopped
+for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+wait "${pids[@]}" 2>/dev/null || true
+pids=()
+sleep 1
+"$roachlab" bag record --out replay.mcap --duration 11 >/dev/null 2>replay_rec.err &
+rec=$!
+sleep 1
+"$roachlab" bag play live.mcap >play.out 2>play.err &
+play=$!
+sleep 3
+"$roachlab" monitor rates --window 3 --json >replay_rates.json || true
+wait "$play" || fail "bag play exited $?: $(cat play.err)"
+wait "$rec" || fail "recording the playback: $(cat replay_rec.err)"
+pass "bag play: $(cat play.out)"
+python3 - live_rates.json replay_rates.json <<'PY' && pass "monitor: same topics at the same rates live and played back" || fail "monitor rates differ"
+import json, sys
+def rates(path):
+    out = {}
+    for line in open(path):
+        j = json.loads(line)
+        if j.get("rate_hz", 0) > 0:
+            out[j["topic"]] = j["rate_hz"]
+    return out
+live, replay = rates(sys.argv[1]), rates(sys.argv[2])
+live.pop("roach/motor_command", None)  # not played by default
+ok = set(live) == set(replay) and len(live) >= 4
+for t in sorted(set(live) | set(replay)):
+    a, b = live.get(t, 0), replay.get(t, 0)
+    # A 3 s window holds only a dozen ServiceStatus samples (1 Hz per service plus bursts on state
+    # changes): for topics that slow, +-35%; for the sensor streams, +-15%.
+    same = a > 0 and abs(b - a) <= (0.15 if a >= 10 else 0.35) * a
+    ok = ok and same
+    print(f"  {t:28s} live {a:7.2f} Hz  played {b:7.2f} Hz{'' if same else '  <-- differs'}")
+sys.exit(0 if ok else 1)
+PY
+if check replay.mcap >replay.json 2>check.err; then
+  live_n=$(json live.json 'j["topics"]["roach/rigid_body_pose"]["count"]')
+  replay_n=$(json replay.json 'j["topics"].get("roach/rigid_body_pose", {}).get("count", 0)')
+  frames=$(python3 -c "import json,sys; a=json.load(open(sys.argv[1]))['topics']['roach/rigid_body_pose']; b=json.load(open(sys.argv[2]))['topics'].get('roach/rigid_body_pose', {}); f=lambda t, k: t.get(k, {}).get('frame_number'); print('frames %s..%s live, %s..%s played' % (f(a, 'first'), f(a, 'last'), f(b, 'first'), f(b, 'last')))" live.json replay.json)
+  [ "$replay_n" -eq "$live_n" ] && pass "the playback's recorder got all $replay_n poses ($frames)" ||
+    fail "the playback's recorder got $replay_n poses of $live_n ($frames)"
+  shift_s=$(python3 -c "import json,sys; a=json.load(open(sys.argv[1]))['topics']['roach/rigid_body_pose']['first']; b=json.load(open(sys.argv[2]))['topics']['roach/rigid_body_pose']['first']; print((int(b['receive_time_ns']) - int(a['receive_time_ns'])) / 1e9)" live.json replay.json)
+  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) > 5 else 1)" "$shift_s" &&
+    pass "host-clock times moved to the playback's now (+$shift_s s)" ||
+    fail "host-clock times moved by $shift_s s"
+  ncmd=$(json replay.json 'j["topics"].get("roach/motor_command", {}).get("count", 0)')
+  [ "$ncmd" -eq 0 ] && pass "motor commands are not played by default" ||
+    fail "$ncmd motor commands were played without being named"
+else
+  fail "@mcap/core on replay.mcap: $(cat check.err)"
+fi
+"$roachlab" bag record --out named.mcap --topics roach/motor_command --duration 5 >/dev/null 2>&1 &
+rec=$!
+sleep 1
+"$roachlab" bag play live.mcap --topics roach/motor_command --rate 2 --settle-ms 500 >/dev/null 2>&1 ||
+  fail "bag play --topics roach/motor_command"
+wait "$rec" || true
+n=$("$roachlab" bag info named.mcap | sed -n 's/^messages: *\([0-9]*\) .*/\1/p')
+ncmd_live=$(json live.json 'j["topics"]["roach/motor_command"]["count"]')
+[ "${n:-0}" -eq "$ncmd_live" ] && pass "named, all $n motor commands are played (at --rate 2)" ||
+  fail "named, $n of $ncmd_live motor commands were played"
+
+# ---- errors
+expect() {  # expect <exit code> <text> <args...>
+  local want=$1 text=$2 rc=0
+  shift 2
+  "$roachlab" "$@" >out.txt 2>err.txt || rc=$?
+  if [ "$rc" -eq "$want" ] && grep -q -- "$text" err.txt; then
+    pass "roachlab $* -> $rc: $(head -n1 err.txt | cut -c1-90)"
+  else
+    fail "roachlab $* -> $rc (want $want, '$text'): $(head -c 300 err.txt)"
+  fi
+}
+expect 2 "not a roachlab topic" bag record --out x.mcap --topics roach/nope
+expect 2 "exists" bag record --out live.mcap
+echo "not a recording" >junk.mcap
+expect 1 "not an MCAP file" bag info junk.mcap
+expect 1 "not an MCAP file" bag play junk.mcap
+
+[ "$fails" -eq 0 ] && echo "all bag checks passed" || { echo "$fails bag checks failed"; exit 1; }
