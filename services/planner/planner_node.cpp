@@ -105,6 +105,7 @@ PlannerNode::PlannerNode(runtime::ServiceApp& app, dds::Participant& participant
   command_writer_ =
       participant.create_writer(dds::topics::kMotorCommand, {}, config_.ownership_strength);
   status_writer_ = participant.create_writer(dds::topics::kPlannerStatus);
+  path_writer_ = participant.create_writer(dds::topics::kPlannerPath);
   pose_reader_ = participant.create_reader(
       dds::topics::kRigidBodyPose, [this](const roach::RigidBodyPose& p, const dds::SampleMeta&) {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -202,26 +203,48 @@ bool PlannerNode::set_task_from(const roach::PathSpec& spec, const planning::Pos
                   spec.weights().heading()};
   loop_.set_task(std::move(task));
   log::info("path '", spec.name(), "' revision ", spec.revision(), ": ", pts.size(), " waypoints");
+  publish_path(spec.name().to_string(), spec.revision());
   return true;
+}
+
+void PlannerNode::publish_path(const std::string& name, std::uint32_t revision) {
+  const planning::Task* task = loop_.task();
+  if (task == nullptr)
+    return;
+  roach::PlannerPath p;
+  p.robot_id(static_cast<std::uint16_t>(config_.robot_id));
+  p.revision(revision);
+  p.name(name.substr(0, 32));
+  const auto& pts = task->path.waypoints();
+  // The IDL bound is the --waypoints cap; a longer path (none is accepted today) is cut there.
+  const std::size_t n = std::min<std::size_t>(pts.size(), 10000);
+  for (std::size_t i = 0; i < n; ++i) {
+    roach::Point2 q;
+    q.x(pts[i].x);
+    q.y(pts[i].y);
+    p.waypoints().push_back(q);
+  }
+  p.stamp_ns(wall_now_ns());
+  path_writer_->write(p);
 }
 
 void PlannerNode::report_executed_cost(const char* why) {
   const auto& executed = loop_.executed();
-  if (loop_.task() == nullptr || executed.size() < 2)
+  const std::size_t steps = loop_.executed_count();
+  if (loop_.task() == nullptr || steps < 2)
     return;
   const auto cost = loop_.executed_cost();
-  log::info("path ", why, " after ", executed.size(), " steps: the paper's cost ", cost.mean(),
-            " per point");
+  log::info("path ", why, " after ", steps, " steps: the paper's cost ", cost.mean(), " per point");
   // The cost can be negative (the progress term rewards moving forward): counters are unsigned,
   // so the value is the two's complement of the signed milli-cost (read it back as int64).
   const auto milli = static_cast<std::int64_t>(std::llround(cost.mean() * 1000.0));
   status_.set("executed_cost_per_point_x1000", static_cast<std::uint64_t>(milli));
-  status_.set("executed_steps", executed.size());
+  status_.set("executed_steps", steps);
   if (!config_.plot_file.empty()) {
     try {
       char title[96];
       std::snprintf(title, sizeof title, "planner %s, %s path: cost %.3f per point (%zu steps)",
-                    config_.mode.c_str(), config_.path.c_str(), cost.mean(), executed.size());
+                    config_.mode.c_str(), config_.path.c_str(), cost.mean(), steps);
       plot::plot_paths(loop_.task()->path, {{executed, ""}}, config_.plot_file, title);
       log::info("plot: ", config_.plot_file);
     } catch (const std::exception& e) {
@@ -377,6 +400,7 @@ void PlannerNode::step(std::int64_t step_index, Clock::time_point tick) {
         const auto kind = planning::path_kind_from_name(config_.path);
         loop_.set_task(planning::make_task(*kind, here, config_.path_scale));
         log::info("path ", config_.path, " from (", here.x, ", ", here.y, ", ", here.yaw, ")");
+        publish_path(config_.path, 0);
       }
     }
   }

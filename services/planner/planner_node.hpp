@@ -86,6 +86,8 @@ class PlannerNode {
                       double pose_age, double telemetry_age, double features_age);
   // False (and the reason in the service's last error) for a path that cannot be followed.
   bool set_task_from(const roach::PathSpec& spec, const planning::Pose2& start);
+  // Publishes the task's path in the world frame (PlannerPath, latched) once it is set.
+  void publish_path(const std::string& name, std::uint32_t revision);
   void report_executed_cost(const char* why);
 
   runtime::ServiceApp& app_;
@@ -93,6 +95,7 @@ class PlannerNode {
   dds::StatusReporter status_;
   std::unique_ptr<dds::Writer<roach::MotorCommand>> command_writer_;
   std::unique_ptr<dds::Writer<roach::PlannerStatus>> status_writer_;
+  std::unique_ptr<dds::Writer<roach::PlannerPath>> path_writer_;
   std::unique_ptr<dds::Reader<roach::RigidBodyPose>> pose_reader_;
   std::unique_ptr<dds::Reader<roach::RobotTelemetry>> telemetry_reader_;
   std::unique_ptr<dds::Reader<roach::TerrainFeatures>> features_reader_;

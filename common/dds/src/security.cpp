@@ -59,7 +59,7 @@ const std::vector<SecurityRole>& security_roles() {
   static const std::vector<SecurityRole> roles{
       {"planner",
        "the MPC planner (and `roachlab drive`): the only writers of motor commands",
-       {kMotorCommand.name, kPlannerStatus.name, kServiceStatus.name},
+       {kMotorCommand.name, kPlannerStatus.name, kPlannerPath.name, kServiceStatus.name},
        {kRigidBodyPose.name, kRobotTelemetry.name, kTerrainFeatures.name, kPathSpec.name,
         kServiceStatus.name}},
       {"radio_gateway",

@@ -259,6 +259,19 @@ std::string to_json(const roach::PathSpec& v, const JsonSettings&) {
       .done();
 }
 
+std::string to_json(const roach::PlannerPath& v, const JsonSettings&) {
+  return Obj()
+      .num("robot_id", v.robot_id())
+      .num("revision", v.revision())
+      .str("name", v.name().to_string())
+      .raw("waypoints", array(v.waypoints(),
+                              [](const roach::Point2& p) {
+                                return Obj().num("x", p.x()).num("y", p.y()).done();
+                              }))
+      .num("stamp_ns", v.stamp_ns())
+      .done();
+}
+
 std::string to_json(const roach::PlannerStatus& v, const JsonSettings&) {
   const auto& c = v.predicted_cost();
   return Obj()

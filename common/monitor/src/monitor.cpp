@@ -212,17 +212,11 @@ Monitor::Monitor(MonitorSettings config) : impl_(std::make_unique<Impl>()) {
   impl_->participant = std::make_unique<dds::Participant>(pc);
   Impl* impl = impl_.get();
   impl_->participant->set_event_callback([impl](const dds::Event& e) { impl->on_event(e); });
-  namespace t = dds::topics;
-  impl_->subscribe(t::kMotorCommand);
-  impl_->subscribe(t::kRobotTelemetry);
-  impl_->subscribe(t::kRigidBodyPose);
-  impl_->subscribe(t::kCameraImage);
-  impl_->subscribe(t::kTerrainFeatures);
-  impl_->subscribe(t::kPathSpec);
-  impl_->subscribe(t::kPlannerStatus);
-  impl_->subscribe(t::kServiceStatus);
-  impl_->subscribe(t::kSimGroundTruth);
-  impl_->subscribe(t::kSimControl);
+  // Every topic of the table (dds/topics.hpp).
+#define ROACHLAB_MONITOR_SUBSCRIBE(constant, Type, name, role) \
+  impl_->subscribe(dds::topics::constant);
+  ROACHLAB_DDS_TOPICS(ROACHLAB_MONITOR_SUBSCRIBE)
+#undef ROACHLAB_MONITOR_SUBSCRIBE
 }
 
 Monitor::~Monitor() {

@@ -26,7 +26,8 @@ namespace roachlab::dds {
   X(kPlannerStatus, PlannerStatus, "roach/planner_status", "planner_status")         \
   X(kServiceStatus, ServiceStatus, "roach/service_status", "service_status")         \
   X(kSimGroundTruth, SimGroundTruth, "roach/sim/ground_truth", "sensor_pose")        \
-  X(kSimControl, SimControl, "roach/sim/control", "sim_control")
+  X(kSimControl, SimControl, "roach/sim/control", "sim_control")                     \
+  X(kPlannerPath, PlannerPath, "roach/planner/path", "latched_config")
 
 // Maps a generated IDL type to its fastddsgen TopicDataType.
 template <class T>

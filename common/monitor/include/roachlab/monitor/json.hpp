@@ -26,6 +26,7 @@ std::string to_json(const roach::PlannerStatus& v, const JsonSettings& o = {});
 std::string to_json(const roach::ServiceStatus& v, const JsonSettings& o = {});
 std::string to_json(const roach::SimGroundTruth& v, const JsonSettings& o = {});
 std::string to_json(const roach::SimControl& v, const JsonSettings& o = {});
+std::string to_json(const roach::PlannerPath& v, const JsonSettings& o = {});
 
 // Building blocks, also used by the monitor's own JSON reports.
 using roachlab::json_string;        // quoted and escaped (roachlab_core)
