@@ -114,7 +114,7 @@ ClosedLoopStep::ClosedLoopStep(ClosedLoopSettings settings)
 void ClosedLoopStep::set_task(Task task) {
   task_ = std::move(task);
   tracker_.emplace(task_->path, settings_.finish_tolerance);
-  executed_.clear();
+  clear_executed();
   planned_ = 0;
   ended_ = false;
   last_ = StopReason::kNone;
@@ -124,16 +124,36 @@ void ClosedLoopStep::reset() {
   input_.reset();
   if (tracker_)
     tracker_->reset();
-  executed_.clear();
+  clear_executed();
   planned_ = 0;
   ended_ = false;
   last_ = StopReason::kNone;
 }
 
 PathCostSummary ClosedLoopStep::executed_cost() const {
-  if (!task_)
-    return {};
-  return executed_path_cost(task_->path, executed_, task_->weights);
+  return task_ ? cost_.summary(task_->weights) : PathCostSummary{};
+}
+
+void ClosedLoopStep::clear_executed() {
+  executed_.clear();
+  executed_count_ = 0;
+  keep_every_ = 1;
+  cost_ = ExecutedCost{};
+}
+
+void ClosedLoopStep::record_executed(const Pose2& pose) {
+  if (task_)
+    cost_.add(task_->path, pose);
+  if (executed_count_ % keep_every_ == 0)
+    executed_.push_back(pose);
+  ++executed_count_;
+  if (executed_.size() >= kExecutedKept) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < executed_.size(); i += 2)
+      executed_[kept++] = executed_[i];
+    executed_.resize(kept);
+    keep_every_ *= 2;
+  }
 }
 
 LoopStep ClosedLoopStep::check(const AssembledState& a) {
@@ -167,7 +187,7 @@ LoopStep ClosedLoopStep::check(const AssembledState& a) {
   // Executed trajectory: planned poses, and the pose where a path-phase stop first fired.
   const bool first_of_stop = r.reason != last_;
   if (task_ && !ended_ && (r.plan() || first_of_stop))
-    executed_.push_back(a.pose);
+    record_executed(a.pose);
   if (!ended_ && (r.reason == StopReason::kPathFinished || r.reason == StopReason::kStepLimit)) {
     ended_ = true;
     r.run_ended = true;

@@ -145,31 +145,37 @@ void score_candidates(const Path& path, int start_segment, const CostWeights& w,
 PathCostSummary executed_path_cost(const Path& path, const std::vector<Pose2>& trajectory,
                                    const CostWeights& w, SwitchRule rule) {
   check_segment(path, 0);
-  PathCostSummary s;
-  int k = 0;
-  double prev_t = 0.0;
+  ExecutedCost cost(rule);
+  for (const Pose2& p : trajectory)
+    cost.add(path, p);
+  return cost.summary(w);
+}
+
+void ExecutedCost::add(const Path& path, const Pose2& p) {
   const int last = path.segment_count() - 1;
-  for (const Pose2& p : trajectory) {
-    SegmentProjection pr = project(segment_of(path, k), p.x, p.y);
-    const double heading_dir = path.segment_heading(k);
-    bool switched = false;
-    if (k < last) {
-      const SegmentProjection pn = project(segment_of(path, k + 1), p.x, p.y);
-      if (rule == SwitchRule::kNonStrict ? pn.distance <= pr.distance : pn.distance < pr.distance) {
-        ++k;
-        switched = true;
-        pr = pn;
-      }
+  SegmentProjection pr = project(segment_of(path, k_), p.x, p.y);
+  const double heading_dir = path.segment_heading(k_);
+  bool switched = false;
+  if (k_ < last) {
+    const SegmentProjection pn = project(segment_of(path, k_ + 1), p.x, p.y);
+    if (rule_ == SwitchRule::kNonStrict ? pn.distance <= pr.distance : pn.distance < pr.distance) {
+      ++k_;
+      switched = true;
+      pr = pn;
     }
-    s.distance += pr.distance;
-    if (!switched)
-      s.progress += prev_t - pr.t;
-    s.heading += heading_error(p.yaw, heading_dir);
-    prev_t = pr.t;
-    ++s.points;
   }
+  s_.distance += pr.distance;
+  if (!switched)
+    s_.progress += prev_t_ - pr.t;
+  s_.heading += heading_error(p.yaw, heading_dir);
+  prev_t_ = pr.t;
+  ++s_.points;
+}
+
+PathCostSummary ExecutedCost::summary(const CostWeights& w) const {
+  PathCostSummary s = s_;
   s.total = w.fp * s.distance + w.ff * s.progress + w.fh * s.heading;
-  s.final_segment = k;
+  s.final_segment = k_;
   return s;
 }
 

@@ -279,6 +279,29 @@ TEST(PlanningClosedLoop, ExecutedTrajectoryAndInterruptions) {
   EXPECT_FALSE(loop.run_in_progress());
 }
 
+TEST(PlanningClosedLoop, ALongRunKeepsABoundedRecordAndTheWholeCost) {
+  // An hour at 10 Hz: the plot record stays bounded (the planner service's memory stays flat,
+  // tests/soak), the cost is still over every pose.
+  rp::ClosedLoopStep loop;
+  loop.set_task(straight_task());
+  std::vector<rp::Pose2> all;
+  const int n = 36000;
+  for (int i = 0; i < n; ++i) {
+    const double x = 1.9 * i / n, y = 0.05 * std::sin(i * 0.01);
+    const rp::LoopStep r = loop.step(fresh(0.1 * i, x, y));
+    ASSERT_TRUE(r.plan()) << i;
+    all.push_back(r.pose);
+  }
+  EXPECT_EQ(loop.executed_count(), static_cast<std::size_t>(n));
+  EXPECT_LT(loop.executed().size(), rp::ClosedLoopStep::kExecutedKept);
+  EXPECT_GT(loop.executed().size(), rp::ClosedLoopStep::kExecutedKept / 4);
+  EXPECT_DOUBLE_EQ(loop.executed().front().x, all.front().x);  // thinned, not cut: start kept
+  EXPECT_GT(loop.executed().back().x, 1.85);                   // and the recent end
+  const auto whole = rp::executed_path_cost(loop.task()->path, all, loop.task()->weights);
+  EXPECT_EQ(loop.executed_cost().points, n);
+  EXPECT_DOUBLE_EQ(loop.executed_cost().total, whole.total);
+}
+
 TEST(PlanningClosedLoop, RunnerDrivesTheSharedStep) {
   // run_closed_loop is a ClosedLoopStep fed by the simulator: its result is the step's view.
   sim::Simulator simulator(sim::SimSettings{});

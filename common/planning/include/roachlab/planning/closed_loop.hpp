@@ -150,12 +150,17 @@ class ClosedLoopStep {
   // Resets the inputs and the progress on the task (the task stays).
   void reset();
 
+  // The executed trajectory, for plots: every pose up to kExecutedKept, then thinned (every
+  // second pose dropped each time it fills, the shape kept), so a run of any length holds a
+  // bounded record. executed_count() counts every pose; the cost is summed over all of them.
   const std::vector<Pose2>& executed() const { return executed_; }
+  std::size_t executed_count() const { return executed_count_; }
+  static constexpr std::size_t kExecutedKept = 20000;
   // The paper's cost of the executed trajectory against the task (zero points without a task).
   PathCostSummary executed_cost() const;
   int planned_steps() const { return planned_; }
   // Following a path that has started and not ended: an input fault now interrupts the run.
-  bool run_in_progress() const { return task_ && !executed_.empty() && !ended_; }
+  bool run_in_progress() const { return task_ && executed_count_ > 0 && !ended_; }
   bool run_ended() const { return ended_; }
   const ClosedLoopSettings& settings() const { return settings_; }
 
@@ -164,7 +169,12 @@ class ClosedLoopStep {
   StateInput input_;
   std::optional<Task> task_;
   std::optional<PathTracker> tracker_;
+  void record_executed(const Pose2& pose);
+  void clear_executed();
+
   std::vector<Pose2> executed_;
+  std::size_t executed_count_ = 0, keep_every_ = 1;
+  ExecutedCost cost_;
   int planned_ = 0;
   bool ended_ = false;
   StopReason last_ = StopReason::kNone;

@@ -101,6 +101,21 @@ PathCostSummary executed_path_cost(const Path& path, const std::vector<Pose2>& t
                                    const CostWeights& weights,
                                    SwitchRule rule = SwitchRule::kNonStrict);
 
+// The same cost point by point (executed_path_cost folds it over a whole trajectory), so a long
+// run keeps its sums instead of every pose. Every add() must name the same path.
+class ExecutedCost {
+ public:
+  explicit ExecutedCost(SwitchRule rule = SwitchRule::kNonStrict) : rule_(rule) {}
+  void add(const Path& path, const Pose2& p);
+  PathCostSummary summary(const CostWeights& weights) const;
+
+ private:
+  SwitchRule rule_;
+  int k_ = 0;
+  double prev_t_ = 0.0;
+  PathCostSummary s_;
+};
+
 // The robot's own progress along the path (strict switching rule, at most one segment per
 // update, as the paper's code). Finished when within `finish_tolerance` of the last waypoint
 // with at most 2 x finish_tolerance of the path left after the tracked point (so a closed loop
