@@ -18,4 +18,5 @@ add_subdirectory(topic_inputs)  # roachlab_topic_inputs: pose / telemetry topics
 add_subdirectory(data)      # roachlab_data: datasets, import, collection, evaluation
 add_subdirectory(plot)      # roachlab_plot: PNG charts (paths, bars, lines) without imgcodecs
 add_subdirectory(monitor)   # roachlab_monitor: discovery graph, QoS checks, topic statistics, JSON
+add_subdirectory(liveview)  # roachlab_liveview: Foxglove WebSocket protocol, derived views for viewers
 add_subdirectory(experiments)  # roachlab_experiments: the paper's evaluation suite and report

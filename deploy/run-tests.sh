@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Sets up (deploy/setup.sh: Debian packages + build) and runs every test stage CI runs, printing
 # each stage's time:
-#   build       deploy/setup.sh into build/, then the test-only verification tools: Node.js and
-#               npm from Debian if npm is missing, and tests/js's pinned packages (npm ci from
-#               tests/js/package-lock.json: Foxglove's MCAP reader and IDL decoder)
+#   build       deploy/setup.sh into build/, then the test-only verification tools: from Debian
+#               Node.js and npm (if npm is missing), Chromium and curl; and tests/js's pinned
+#               packages (npm ci from tests/js/package-lock.json: Foxglove's MCAP reader, IDL
+#               decoder and WebSocket client, puppeteer-core)
 #   unit        ctest -L unit, in parallel
 #   default     integration, interop, system, calibration, tshark and the experiments smoke,
 #               serially (DDS deadlines and processes are timing-sensitive)
@@ -78,11 +79,15 @@ ctest_() { ctest --output-on-failure --no-tests=error "$@"; }
 jobs=$(nproc)
 
 test_tools() {
-  if ! command -v npm >/dev/null; then
-    local sudo=""
+  local want=() sudo=""
+  command -v npm >/dev/null || want+=(nodejs npm)
+  [ -x /usr/bin/chromium ] || want+=(chromium)
+  command -v curl >/dev/null || want+=(curl)
+  if [ ${#want[@]} -gt 0 ]; then
     [ "$(id -u)" -ne 0 ] && sudo=sudo
+    echo "run-tests.sh: installing the test tools ${want[*]} from Debian"
     $sudo apt-get update -q
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends nodejs npm
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${want[@]}"
   fi
   npm ci --prefix "$root/tests/js" --no-audit --no-fund --loglevel=error
 }
@@ -108,7 +113,8 @@ if want fuzz; then
       $(command -v ccache >/dev/null && echo -DCMAKE_C_COMPILER_LAUNCHER=ccache \
         -DCMAKE_CXX_COMPILER_LAUNCHER=ccache) >"$dir/configure.log" 2>&1 ||
       { cat "$dir/configure.log" >&2; return 1; }
-    cmake --build "$dir" -j "$jobs" --target fuzz_xbee_deframer fuzz_robot_payload fuzz_natnet
+    cmake --build "$dir" -j "$jobs" --target fuzz_xbee_deframer fuzz_robot_payload fuzz_natnet \
+      fuzz_mcap_reader
     ctest_ --test-dir "$dir" -j "$jobs" -L fuzz-smoke
   }
   stage fuzz fuzz_stage

@@ -24,6 +24,8 @@ void add_record_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Ve
 void add_monitor_verbs(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 // `roachlab bag record|play|info`: MCAP recordings of the topics (docs/recording.md).
 void add_bag_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
+// `roachlab foxglove`: the Foxglove WebSocket bridge and the live page (docs/live-view.md).
+void add_foxglove_verb(CLI::App& app, runtime::ServiceApp& service, std::vector<Verb>& verbs);
 // `roachlab security roles|governance|permissions` (docs/security.md).
 void add_security_verb(CLI::App& app, std::vector<Verb>& verbs);
 

@@ -217,6 +217,7 @@ int main(int argc, char** argv) {
   roachlab::cli::add_monitor_verbs(cli, app, verbs);
   roachlab::cli::add_security_verb(cli, verbs);
   roachlab::cli::add_bag_verb(cli, app, verbs);
+  roachlab::cli::add_foxglove_verb(cli, app, verbs);
 
   app.set_default_log_level("warn");
   if (auto rc = app.parse(argc, argv))
