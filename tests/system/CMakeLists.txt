@@ -111,8 +111,18 @@ set_tests_properties(system.cli_verbs_main_paths_and_errors PROPERTIES LABELS "s
 
 # `roachlab bag record | play | info` on the simulator stack, the files read by Foxglove's
 # @mcap/core and decoded by @foxglove/omgidl-serialization (tests/js, installed by the test
-# set-up; ~35 s).
+# set-up; ~50 s).
 add_test(NAME system.bag_record_play_info
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/bag_test.sh" $<TARGET_FILE:roachlab> $<TARGET_FILE:sim>
-          $<TARGET_FILE:radio_gateway> $<TARGET_FILE:mocap> "${PROJECT_SOURCE_DIR}/tests/js")
+          $<TARGET_FILE:radio_gateway> $<TARGET_FILE:mocap> $<TARGET_FILE:planner>
+          "${PROJECT_SOURCE_DIR}/tests/js")
 set_tests_properties(system.bag_record_play_info PROPERTIES LABELS "system" TIMEOUT 180)
+
+# `roachlab foxglove` and the live page on the simulator stack: Foxglove's client
+# (@foxglove/ws-protocol) and Debian's headless Chromium driven by puppeteer-core (tests/js,
+# installed by the test set-up; ~40 s).
+add_test(NAME system.live_view_foxglove_bridge
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh" $<TARGET_FILE:roachlab> $<TARGET_FILE:sim>
+          $<TARGET_FILE:radio_gateway> $<TARGET_FILE:mocap> $<TARGET_FILE:planner>
+          "${PROJECT_SOURCE_DIR}/tests/js")
+set_tests_properties(system.live_view_foxglove_bridge PROPERTIES LABELS "system" TIMEOUT 240)

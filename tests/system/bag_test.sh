@@ -15,10 +15,15 @@
 #             gets the same number of poses, with host-clock times moved to the playback's now;
 #             motor commands are not played unless named, and are when named
 #   errors    an unknown topic, an existing --out, a file that is not MCAP: clear errors
-# usage: bag_test.sh <roachlab> <sim> <radio_gateway> <mocap> <tests/js dir>
+#   dataset   `roachlab record` live while the planner explores, and `roachlab record --from-bag`
+#             over a recording of the same run: the rows of both fall on the same 100 ms ticks,
+#             and nearly all hold the same state (the rest differ by the one sample that arrived
+#             within a tick's wake-up latency)
+# usage: bag_test.sh <roachlab> <sim> <radio_gateway> <mocap> <planner> <tests/js dir>
 set -euo pipefail
 abs() { (cd "$(dirname "$1")" && echo "$(pwd)/$(basename "$1")"); }
-roachlab=$(abs "$1") sim=$(abs "$2") gateway=$(abs "$3") mocap=$(abs "$4") js=$(abs "$5")
+roachlab=$(abs "$1") sim=$(abs "$2") gateway=$(abs "$3") mocap=$(abs "$4") planner=$(abs "$5")
+js=$(abs "$6")
 work=$(mktemp -d)
 pids=()
 cleanup() {
@@ -107,6 +112,43 @@ if check killed.mcap --truncated >killed.json 2>check.err; then
 else
   fail "@mcap/core on killed.mcap: $(cat check.err)"
 fi
+
+# ---- a dataset live, and the same from a recording of the run
+"$planner" --planner explore >explore.log 2>&1 &
+explore=$!
+"$roachlab" bag record --out explore.mcap --duration 10 \
+  --topics roach/rigid_body_pose,roach/robot_telemetry,roach/motor_command >/dev/null 2>&1 &
+rec=$!
+sleep 1
+"$roachlab" record --out live_ds --steps 20 >live_ds.out 2>&1 &
+live=$!
+sleep 7
+kill -TERM "$live"
+wait "$live" || fail "roachlab record: $(tail -n 2 live_ds.out)"
+wait "$rec" || true
+kill -TERM "$explore"
+wait "$explore" || true
+if "$roachlab" record --from-bag explore.mcap --out bag_ds --steps 20 >bag_ds.out 2>&1; then
+  pass "record --from-bag: $(tail -n 1 bag_ds.out)"
+else
+  fail "record --from-bag: $(tail -n 3 bag_ds.out)"
+fi
+/usr/bin/python3 - live_ds/steps.npy bag_ds/steps.npy <<'PY' && pass "the same dataset live and from the recording" || fail "the datasets differ"
+import sys
+import numpy as np
+live, rec = np.load(sys.argv[1]), np.load(sys.argv[2])
+state = [n for n in live.dtype.names if n.startswith("s_")]
+tick = lambda t: np.round(t * 10).astype(np.int64)          # the 100 ms grid
+by_tick = {k: i for i, k in enumerate(tick(rec["t"]))}
+matched = [(i, by_tick[k]) for i, k in enumerate(tick(live["t"])) if k in by_tick]
+same = sum(all(live[i][n] == rec[j][n] for n in state) for i, j in matched)
+pos = max((np.hypot(live[i]["s_x"] - rec[j]["s_x"], live[i]["s_y"] - rec[j]["s_y"]) for i, j in matched), default=0)
+lag = max(abs(live[i]["t"] - rec[j]["t"]) for i, j in matched) if matched else 0
+print(f"  live {len(live)} rows, from the recording {len(rec)}; {len(matched)} on the same ticks "
+      f"(latest {lag * 1e3:.2f} ms after the grid), {same} with the same state, position apart at most {pos * 1e3:.1f} mm")
+ok = len(live) >= 40 and len(matched) >= 0.9 * len(live) and same >= 0.8 * len(matched) and pos < 0.02
+sys.exit(0 if ok else 1)
+PY
 
 # ---- play back with the stack stopped
 for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done

@@ -70,6 +70,7 @@ ROACHLAB_TIMES(TerrainFeatures, capture_time_ns, publish_time_ns)
 ROACHLAB_TIMES(PlannerStatus, stamp_ns)
 ROACHLAB_TIMES(ServiceStatus, stamp_ns)
 ROACHLAB_TIMES(SimGroundTruth, stamp_ns)
+ROACHLAB_TIMES(PlannerPath, stamp_ns)
 
 // Types without host-clock fields.
 template <>
@@ -145,6 +146,9 @@ class TypedSerializedWriter final : public SerializedWriter {
     return writer_->write(sample_);
   }
   std::int32_t matched() const override { return writer_->matched(); }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return writer_->wait_for_acknowledgments(timeout);
+  }
 
  private:
   typename PubSubTypeOf<T>::type type_;

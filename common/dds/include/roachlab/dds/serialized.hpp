@@ -4,6 +4,7 @@
 // QoS role; bytes are made and read by the fastddsgen type support of idl/roach.idl.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -33,6 +34,9 @@ class SerializedWriter {
   // decode as that type (nothing is written) or DDS refused the sample.
   virtual bool write(const std::uint8_t* data, std::size_t size, std::int64_t shift_ns = 0) = 0;
   virtual std::int32_t matched() const = 0;
+  // Reliable topics: waits until every matched reader acknowledged what was written (false at
+  // the timeout). Call it before destroying the writer so the last samples are not lost.
+  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
 };
 
 // Called on a DDS thread with each sample's bytes (valid during the call only).
