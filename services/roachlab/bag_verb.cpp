@@ -18,6 +18,7 @@
 #include "roachlab/core/time.hpp"
 #include "roachlab/dds/serialized.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
+#include "roachlab/runtime/progress.hpp"
 
 namespace roachlab::cli {
 namespace {
@@ -209,6 +210,8 @@ int play(runtime::ServiceApp& app, const PlayOptions& o) {
 
   std::uint64_t played = 0, undecodable = 0;
   const auto t_start = std::chrono::steady_clock::now();
+  runtime::Progress progress("play " + o.file, static_cast<std::size_t>(scan.counts.messages),
+                             stderr);
   do {
     const std::int64_t start = mono_now_ns();
     const bag::PlaybackClock clock(ps, scan.counts.first_log_time_ns, start);
@@ -233,9 +236,17 @@ int play(runtime::ServiceApp& app, const PlayOptions& o) {
         ++played;
       else
         ++undecodable;
+      progress.update(static_cast<std::size_t>(played + undecodable + skipped_unknown));
       return true;
     });
   } while (o.loop && !app.stop_requested());
+  progress.finish();
+  // The last samples must reach their readers before the writers go: reliable ones are waited
+  // for, and every writer stays a moment longer (a best-effort sample still in flight when its
+  // writer is deleted is lost).
+  for (auto& [id, w] : writers)
+    w->wait_for_acknowledgments(std::chrono::seconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::printf("played %llu messages on %zu topics in %.1f s",

@@ -36,6 +36,7 @@
 #include "roachlab/planning/runner.hpp"
 #include "roachlab/plot/plot.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
+#include "roachlab/runtime/progress.hpp"
 #include "roachlab/sim/terrain.hpp"
 #include "roachlab/vision/config.hpp"
 #include "roachlab/vision/evaluation.hpp"
@@ -176,7 +177,12 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
     verbs.push_back({cmd, [o, terrain, out] {
                        o->sim.arena = sim::ArenaSettings::uniform(terrain_or_throw(*terrain));
                        data::CollectionReport report;
+                       runtime::Progress progress("collect", o->rollouts);
+                       std::size_t finished = 0;
+                       o->on_rollout = [&](const data::Dataset&) { progress.update(++finished); };
                        const auto ds = data::collect(*o, &report);
+                       o->on_rollout = nullptr;
+                       progress.finish();
                        data::write_dataset(*out, ds);
                        std::printf(
                            "%zu rollouts (%zu diverged, dropped), %zu rows, %.1f s "
@@ -468,9 +474,17 @@ void add_learning_verbs(CLI::App& app, std::vector<Verb>& verbs) {
            const learning::DynamicsModel* model = &ensemble.front();
            const auto td = data::to_training_data(ds, entry.conditioning);
            ts->input_noise = *noise;
-           ts->on_epoch = [total = ts->epochs](const learning::EpochReport& e) {
-             std::printf("epoch %3d/%d  train %.5f  validation %s  (%.1f s)\n", e.epoch, total,
-                         e.train_loss, loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
+           // On a terminal one bar with the losses; in a log one line per epoch.
+           auto progress = std::make_shared<runtime::Progress>("train", ts->epochs);
+           ts->on_epoch = [total = ts->epochs, progress](const learning::EpochReport& e) {
+             char line[160];
+             std::snprintf(line, sizeof line, "train %.5f  validation %s  (%.1f s)", e.train_loss,
+                           loss_text(e.validation_loss).c_str(), e.elapsed_seconds);
+             if (progress->terminal()) {
+               progress->update(static_cast<std::size_t>(e.epoch), line);
+               return;
+             }
+             std::printf("epoch %3d/%d  %s\n", e.epoch, total, line);
              std::fflush(stdout);
            };
            if (*members > 1) {

@@ -4,7 +4,7 @@ target_include_directories(roachlab_cli_checks INTERFACE include)
 target_link_libraries(roachlab_cli_checks INTERFACE CLI11::CLI11)
 
 # roachlab_runtime: what every executable's main() uses (flags, config, signals, log sink).
-add_library(roachlab_runtime STATIC src/service_app.cpp)
+add_library(roachlab_runtime STATIC src/service_app.cpp src/progress.cpp)
 add_library(roachlab::runtime ALIAS roachlab_runtime)
 target_include_directories(roachlab_runtime PUBLIC include)
 target_compile_definitions(roachlab_runtime PRIVATE
