@@ -1,7 +1,7 @@
 # roachlab_bag: MCAP files (writer, crash-tolerant reader) for `roachlab bag`. No DDS here: the
 # verb wires DDS topics to it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
 find_package(ZLIB REQUIRED)
 
 add_library(roachlab_bag STATIC src/mcap_writer.cpp src/mcap_reader.cpp
