@@ -60,14 +60,20 @@ for p in "${pids[@]}"; do
 done
 
 # ---- record a live run
-"$roachlab" bag record --out live.mcap --duration 7 --chunk-age-ms 300 >record.out 2>record.err &
+# The recorder runs until it is stopped (SIGTERM, as Ctrl-C), a second after the drive ended:
+# discovery can take a few seconds, so a fixed --duration could end before the last command.
+# Commands are VOLATILE: the recorder gets those written after `drive` discovered it, and drive
+# starts when it sees a first reader (the gateway), so a slow discovery (the monitor just came
+# and went) can cost the first few. The check: no gap, up to the last one.
+"$roachlab" bag record --out live.mcap --chunk-age-ms 300 >record.out 2>record.err &
 rec=$!
 sleep 1.5
-"$roachlab" monitor rates --window 3 --json >live_rates.json &
-mon=$!
-"$roachlab" drive --left 1.5 --right -2.25 --rate 20 --duration 2 >drive.out 2>&1 ||
+"$roachlab" monitor rates --window 3 --json >live_rates.json || true
+sleep 1
+"$roachlab" drive --left 1.5 --right -2.25 --rate 20 --duration 2 --wait-ms 10000 >drive.out 2>&1 ||
   fail "roachlab drive: $(cat drive.out)"
-wait "$mon" || true
+sleep 1
+kill -TERM "$rec"
 wait "$rec" || fail "bag record exited $?: $(cat record.err)"
 if "$roachlab" bag info live.mcap >info.txt; then
   pass "bag info: $(grep -E '^(state|duration|messages)' info.txt | tr -s ' ' | paste -sd';')"
@@ -76,10 +82,12 @@ else
 fi
 if check live.mcap >live.json 2>check.err; then
   pass "@mcap/core read live.mcap: $(json live.json '"%d messages, %d chunks, indexed %s" % (j["messages"], j["chunks"], j["indexed"])')"
-  got=$(json live.json '"%s %s %d" % (j["topics"]["roach/motor_command"]["first"]["left_rate_hz"], j["topics"]["roach/motor_command"]["first"]["right_rate_hz"], j["topics"]["roach/motor_command"]["count"])')
-  read -r left right ncmd <<<"$got"
-  if [ "$left" = 1.5 ] && [ "$right" = -2.25 ] && [ "$ncmd" -ge 40 ]; then
-    pass "commands decode to the driven values: $ncmd x ($left, $right)"
+  got=$(json live.json '"%s %s %d %s %s" % (j["topics"]["roach/motor_command"]["first"]["left_rate_hz"], j["topics"]["roach/motor_command"]["first"]["right_rate_hz"], j["topics"]["roach/motor_command"]["count"], j["topics"]["roach/motor_command"]["first"]["sequence_number"], j["topics"]["roach/motor_command"]["last"]["sequence_number"])')
+  read -r left right ncmd seq0 seq1 <<<"$got"
+  sent=$(sed -n 's/^sent \([0-9]*\) commands.*/\1/p' drive.out)
+  if [ "$left" = 1.5 ] && [ "$right" = -2.25 ] && [ "$ncmd" -ge 20 ] &&
+    [ $((seq1 - seq0 + 1)) -eq "$ncmd" ] && [ $((seq1 + 1)) -eq "${sent:-0}" ]; then
+    pass "commands decode to the driven values: $ncmd x ($left, $right), sequence $seq0..$seq1 of $sent sent, no gap"
   else
     fail "commands decoded as $got"
   fi
@@ -155,7 +163,7 @@ for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
 wait "${pids[@]}" 2>/dev/null || true
 pids=()
 sleep 1
-"$roachlab" bag record --out replay.mcap --duration 11 >/dev/null 2>replay_rec.err &
+"$roachlab" bag record --out replay.mcap >/dev/null 2>replay_rec.err &
 rec=$!
 sleep 1
 "$roachlab" bag play live.mcap >play.out 2>play.err &
@@ -163,6 +171,8 @@ play=$!
 sleep 3
 "$roachlab" monitor rates --window 3 --json >replay_rates.json || true
 wait "$play" || fail "bag play exited $?: $(cat play.err)"
+sleep 1
+kill -TERM "$rec"
 wait "$rec" || fail "recording the playback: $(cat replay_rec.err)"
 pass "bag play: $(cat play.out)"
 python3 - live_rates.json replay_rates.json <<'PY' && pass "monitor: same topics at the same rates live and played back" || fail "monitor rates differ"
@@ -202,11 +212,13 @@ if check replay.mcap >replay.json 2>check.err; then
 else
   fail "@mcap/core on replay.mcap: $(cat check.err)"
 fi
-"$roachlab" bag record --out named.mcap --topics roach/motor_command --duration 5 >/dev/null 2>&1 &
+"$roachlab" bag record --out named.mcap --topics roach/motor_command >/dev/null 2>&1 &
 rec=$!
 sleep 1
-"$roachlab" bag play live.mcap --topics roach/motor_command --rate 2 --settle-ms 500 >/dev/null 2>&1 ||
+"$roachlab" bag play live.mcap --topics roach/motor_command --rate 2 >/dev/null 2>&1 ||
   fail "bag play --topics roach/motor_command"
+sleep 1
+kill -TERM "$rec"
 wait "$rec" || true
 n=$("$roachlab" bag info named.mcap | sed -n 's/^messages: *\([0-9]*\) .*/\1/p')
 ncmd_live=$(json live.json 'j["topics"]["roach/motor_command"]["count"]')
