@@ -13,7 +13,6 @@ add_library(roachlab_data STATIC
   src/dataset_writer.cpp
   src/durable_files.cpp
   src/evaluation.cpp
-  src/json.cpp
   src/lab_import.cpp
   src/lab_photos.cpp
   src/model_kinds.cpp

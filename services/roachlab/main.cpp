@@ -11,6 +11,7 @@
 #include "roachlab/core/time.hpp"
 #include "roachlab/dds/describe.hpp"
 #include "roachlab/dds/participant.hpp"
+#include "roachlab/dds/status_reporter.hpp"
 #include "roachlab/runtime/cli_checks.hpp"
 #include "roachlab/runtime/service_app.hpp"
 
@@ -102,24 +103,6 @@ int drive(roachlab::runtime::ServiceApp& app, const DriveOptions& o) {
   return 0;
 }
 
-const char* state_name(roach::ServiceState s) {
-  switch (s) {
-    case roach::SERVICE_STARTING:
-      return "starting";
-    case roach::SERVICE_RUNNING:
-      return "running";
-    case roach::SERVICE_DEGRADED:
-      return "degraded";
-    case roach::SERVICE_FAILSAFE:
-      return "failsafe";
-    case roach::SERVICE_STOPPING:
-      return "stopping";
-    case roach::SERVICE_ERROR:
-      return "error";
-  }
-  return "?";
-}
-
 // Collects every service's latched ServiceStatus for `wait_ms` and prints one line each (with
 // --counters, every counter too). Exit code 0 when every service reported is running or in
 // failsafe by design, 1 when any is degraded or in error, 2 when none answered.
@@ -144,8 +127,8 @@ int status(roachlab::runtime::ServiceApp& app, int wait_ms, bool counters) {
   const std::int64_t now = roachlab::wall_now_ns();
   for (const auto& [name, s] : latest) {
     const double age = (now - s.stamp_ns()) * 1e-9;
-    std::cout << name << "  " << state_name(s.state()) << "  pid " << s.pid() << "  (" << age
-              << " s ago)";
+    std::cout << name << "  " << roachlab::dds::service_state_name(s.state()) << "  pid " << s.pid()
+              << "  (" << age << " s ago)";
     if (!std::string(s.last_error()).empty())
       std::cout << "  last: " << s.last_error();
     std::cout << "\n";

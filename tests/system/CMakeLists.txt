@@ -85,7 +85,6 @@ set_tests_properties(system.multi_host_netns PROPERTIES LABELS "multihost" TIMEO
 roachlab_system_test(monitor_test SOURCE monitor_test.cpp LIBS roachlab_data
   BINARIES sim=SIM_PATH radio_gateway=RADIO_GATEWAY_PATH mocap=MOCAP_PATH planner=PLANNER_PATH
            roachlab=ROACHLAB_PATH)
-target_include_directories(monitor_test PRIVATE ${PROJECT_SOURCE_DIR}/common/data/src)
 
 # tshark's RTPS dissector on a loopback capture lists the same topics as `roachlab monitor`
 # (own label; fails where tshark is not installed: deploy/packages.txt installs it).

@@ -14,13 +14,13 @@
 #include <thread>
 
 #include "harness.hpp"
-#include "json.hpp"  // roachlab_data's parser (common/data/src)
 #include "process.hpp"
+#include "roachlab/core/json_value.hpp"  // the project's JSON reader
 
 namespace {
 using namespace std::chrono_literals;
 using roachlab::test::ChildProcess;
-namespace json = roachlab::data::json;
+namespace json = roachlab::json;
 constexpr int kDomain = 90;
 
 struct CliRun {

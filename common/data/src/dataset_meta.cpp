@@ -13,7 +13,7 @@
 #include <unordered_set>
 
 #include "dataset_format.hpp"
-#include "json.hpp"
+#include "roachlab/core/json_value.hpp"
 
 namespace roachlab::data::detail {
 

@@ -73,4 +73,22 @@ void StatusReporter::publish() {
   writer_->write(snapshot());
 }
 
+const char* service_state_name(roach::ServiceState s) {
+  switch (s) {
+    case roach::SERVICE_STARTING:
+      return "starting";
+    case roach::SERVICE_RUNNING:
+      return "running";
+    case roach::SERVICE_DEGRADED:
+      return "degraded";
+    case roach::SERVICE_FAILSAFE:
+      return "failsafe";
+    case roach::SERVICE_STOPPING:
+      return "stopping";
+    case roach::SERVICE_ERROR:
+      return "error";
+  }
+  return "unknown";
+}
+
 }  // namespace roachlab::dds

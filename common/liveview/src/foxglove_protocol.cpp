@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "roachlab/core/json_text.hpp"
-#include "roachlab/liveview/json_value.hpp"
+#include "roachlab/core/json_value.hpp"
 
 namespace roachlab::liveview {
 
@@ -59,55 +59,31 @@ std::string message_data(std::uint32_t subscription_id, std::uint64_t receive_ti
   return out;
 }
 
-namespace {
-
-std::uint32_t id_of(const JsonValue* v, const char* what) {
-  if (v == nullptr || !v->is(JsonValue::Kind::kNumber))
-    throw std::invalid_argument(std::string(what) + " missing or not a number");
-  const double d = v->number();
-  if (d < 0 || d > 4294967295.0 || std::floor(d) != d)
-    throw std::invalid_argument(std::string(what) + " is not an unsigned 32-bit integer");
-  return static_cast<std::uint32_t>(d);
-}
-
-const std::vector<JsonValue>& array_of(const JsonValue& msg, const char* key) {
-  const JsonValue* v = msg.find(key);
-  if (v == nullptr || !v->is(JsonValue::Kind::kArray))
-    throw std::invalid_argument(std::string("\"") + key + "\" missing or not an array");
-  return v->array();
-}
-
-}  // namespace
-
 ClientRequest parse_client_message(std::string_view text) {
-  JsonValue msg;
+  // The one JSON reader (core/json_value.hpp): bounded depth, errors name the offset. Every
+  // problem with a request is a std::invalid_argument for the caller to answer.
   try {
-    msg = JsonValue::parse(text);
-  } catch (const JsonError& e) {
+    const json::Value msg = json::parse(std::string(text), "client message");
+    const std::string& op = msg.at("op").as_string("\"op\"");
+    if (op == "subscribe") {
+      Subscribe s;
+      for (const auto& sub : msg.at("subscriptions").as_array("\"subscriptions\""))
+        s.subscriptions.emplace_back(
+            static_cast<std::uint32_t>(sub.at("id").as_int("subscription id", 0, 4294967295)),
+            static_cast<std::uint32_t>(sub.at("channelId").as_int("channelId", 0, 4294967295)));
+      return s;
+    }
+    if (op == "unsubscribe") {
+      Unsubscribe u;
+      for (const auto& id : msg.at("subscriptionIds").as_array("\"subscriptionIds\""))
+        u.subscription_ids.push_back(
+            static_cast<std::uint32_t>(id.as_int("subscription id", 0, 4294967295)));
+      return u;
+    }
+    return Unsupported{op};
+  } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
-  if (!msg.is(JsonValue::Kind::kObject))
-    throw std::invalid_argument("a client message must be a JSON object");
-  const JsonValue* op = msg.find("op");
-  if (op == nullptr || !op->is(JsonValue::Kind::kString))
-    throw std::invalid_argument("a client message needs a string \"op\"");
-  if (op->string() == "subscribe") {
-    Subscribe s;
-    for (const auto& sub : array_of(msg, "subscriptions")) {
-      if (!sub.is(JsonValue::Kind::kObject))
-        throw std::invalid_argument("a subscription must be an object");
-      s.subscriptions.emplace_back(id_of(sub.find("id"), "subscription id"),
-                                   id_of(sub.find("channelId"), "channelId"));
-    }
-    return s;
-  }
-  if (op->string() == "unsubscribe") {
-    Unsubscribe u;
-    for (const auto& id : array_of(msg, "subscriptionIds"))
-      u.subscription_ids.push_back(id_of(&id, "subscription id"));
-    return u;
-  }
-  return Unsupported{op->string()};
 }
 
 std::string Subscriptions::add(std::uint32_t subscription, std::uint32_t channel,

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "roachlab/core/json_text.hpp"
+#include "roachlab/dds/status_reporter.hpp"
 
 namespace roachlab::liveview {
 namespace {
@@ -50,24 +51,6 @@ std::string poses_in_frame(std::int64_t ns, const Points& pts) {
   }
   out += "]}";
   return out;
-}
-
-const char* state_name(roach::ServiceState s) {
-  switch (s) {
-    case roach::SERVICE_STARTING:
-      return "starting";
-    case roach::SERVICE_RUNNING:
-      return "running";
-    case roach::SERVICE_DEGRADED:
-      return "degraded";
-    case roach::SERVICE_FAILSAFE:
-      return "failsafe";
-    case roach::SERVICE_STOPPING:
-      return "stopping";
-    case roach::SERVICE_ERROR:
-      return "error";
-  }
-  return "unknown";
 }
 
 bool due(std::int64_t& last, std::int64_t now, double rate_hz) {
@@ -171,7 +154,7 @@ std::vector<ViewMessage> LiveView::on_command(const roach::MotorCommand& c, std:
 std::vector<ViewMessage> LiveView::on_service_status(const roach::ServiceStatus& s,
                                                      std::int64_t now_ns) {
   auto& svc = services_[s.service().to_string()];
-  const std::string state = state_name(s.state());
+  const std::string state = dds::service_state_name(s.state());
   const bool changed = svc.state != state;
   svc.host = s.host().to_string();
   svc.state = state;

@@ -7,43 +7,18 @@
 #include <cmath>
 #include <string>
 
+#include "roachlab/core/json_value.hpp"
 #include "roachlab/liveview/foxglove_protocol.hpp"
-#include "roachlab/liveview/json_value.hpp"
 #include "roachlab/liveview/views.hpp"
 
 namespace {
 
 namespace lv = roachlab::liveview;
-using K = lv::JsonValue::Kind;
+namespace json = roachlab::json;
 
-TEST(JsonValue, ParsesWhatClientsSend) {
-  const auto v = lv::JsonValue::parse(
-      R"( {"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":1,"channelId":5}],
-          "s":"a\"b\\c\u00e9\ud83d\ude00","t":true,"n":null,"x":-1.5e2} )");
-  ASSERT_TRUE(v.is(K::kObject));
-  EXPECT_EQ(v.find("op")->string(), "subscribe");
-  ASSERT_EQ(v.find("subscriptions")->array().size(), 2u);
-  EXPECT_EQ(v.find("subscriptions")->array()[1].find("channelId")->number(), 5);
-  EXPECT_EQ(v.find("s")->string(), "a\"b\\c\xc3\xa9\xf0\x9f\x98\x80");
-  EXPECT_TRUE(v.find("t")->is(K::kBool));
-  EXPECT_TRUE(v.find("n")->is(K::kNull));
-  EXPECT_EQ(v.find("x")->number(), -150);
-  EXPECT_EQ(v.find("missing"), nullptr);
-}
-
-TEST(JsonValue, RejectsMalformedTextWithTheOffset) {
-  for (const char* bad : {"", "{", "{\"a\":}", "[1,]", "{\"a\" 1}", "\"open", "01x", "{} {}",
-                          "[\"\\q\"]", "nul", "\"\\ud800\\u0041\"", "1e999"}) {
-    try {
-      lv::JsonValue::parse(bad);
-      ADD_FAILURE() << "accepted: " << bad;
-    } catch (const lv::JsonError& e) {
-      EXPECT_NE(std::string(e.what()).find("offset"), std::string::npos) << e.what();
-    }
-  }
-  std::string deep(40, '[');
-  deep += std::string(40, ']');
-  EXPECT_THROW(lv::JsonValue::parse(deep), lv::JsonError);
+// Parses what the bridge sends, with the project's JSON reader.
+json::Value parsed(const std::string& text) {
+  return json::parse(text, "test");
 }
 
 TEST(FoxgloveProtocol, ClientRequests) {
@@ -57,11 +32,12 @@ TEST(FoxgloveProtocol, ClientRequests) {
   const auto other = lv::parse_client_message(R"({"op":"getParameters","parameterNames":[]})");
   ASSERT_TRUE(std::holds_alternative<lv::Unsupported>(other));
   EXPECT_EQ(std::get<lv::Unsupported>(other).op, "getParameters");
-  for (const char* bad : {"[]", "{}", R"({"op":3})", R"({"op":"subscribe"})",
-                          R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":2}]})",
-                          R"({"op":"subscribe","subscriptions":[{"id":1.5,"channelId":2}]})",
-                          R"({"op":"subscribe","subscriptions":[{"id":1}]})",
-                          R"({"op":"unsubscribe","subscriptionIds":["1"]})", "not json"})
+  for (const char* bad :
+       {"[]", "{}", R"({"op":3})", R"({"op":"subscribe"})",
+        R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":2}]})",
+        R"({"op":"subscribe","subscriptions":[{"id":1.5,"channelId":2}]})",
+        R"({"op":"subscribe","subscriptions":[{"id":1}]})",
+        R"({"op":"unsubscribe","subscriptionIds":["1"]})", "not json", "{\"op\":", "[[[[[[[["})
     EXPECT_THROW(lv::parse_client_message(bad), std::invalid_argument) << bad;
 }
 
@@ -80,17 +56,17 @@ TEST(FoxgloveProtocol, SubscriptionRules) {
 }
 
 TEST(FoxgloveProtocol, ServerMessages) {
-  const auto info = lv::JsonValue::parse(lv::server_info_json("roachlab \"x\"", "42"));
-  EXPECT_EQ(info.find("op")->string(), "serverInfo");
-  EXPECT_EQ(info.find("name")->string(), "roachlab \"x\"");
-  EXPECT_TRUE(info.find("capabilities")->array().empty());
-  const auto adv = lv::JsonValue::parse(
-      lv::advertise_json({{3, "roach/rigid_body_pose", "cdr", "roach::RigidBodyPose",
-                           "module roach {\n};", "omgidl"}}));
-  const auto& ch = adv.find("channels")->array().at(0);
-  EXPECT_EQ(ch.find("id")->number(), 3);
-  EXPECT_EQ(ch.find("schema")->string(), "module roach {\n};");
-  EXPECT_EQ(ch.find("schemaEncoding")->string(), "omgidl");
+  const auto info = parsed(lv::server_info_json("roachlab \"x\"", "42"));
+  EXPECT_EQ(info.at("op").as_string("op"), "serverInfo");
+  EXPECT_EQ(info.at("name").as_string("name"), "roachlab \"x\"");
+  EXPECT_TRUE(info.at("capabilities").as_array("c").empty());
+  const auto adv =
+      parsed(lv::advertise_json({{3, "roach/rigid_body_pose", "cdr", "roach::RigidBodyPose",
+                                  "module roach {\n};", "omgidl"}}));
+  const auto& ch = adv.at("channels").as_array("c").at(0);
+  EXPECT_EQ(ch.at("id").as_number("id"), 3);
+  EXPECT_EQ(ch.at("schema").as_string("s"), "module roach {\n};");
+  EXPECT_EQ(ch.at("schemaEncoding").as_string("s"), "omgidl");
   const std::uint8_t payload[] = {0xAA, 0xBB};
   const std::string frame = lv::message_data(0x01020304, 0x1122334455667788ull, payload, 2);
   ASSERT_EQ(frame.size(), 15u);
@@ -126,9 +102,9 @@ TEST(LiveView, RobotAndTrailAreThrottledAndSpaced) {
   roach::RigidBodyPose lost = pose_at(5, 5);
   lost.tracking_valid(false);
   EXPECT_TRUE(view.on_pose(lost, 2'000'000'000).empty());
-  const auto robot_view = lv::JsonValue::parse(view.latest("roachlab/view/robot")->json);
-  EXPECT_NEAR(robot_view.find("pose")->find("position")->find("x")->number(), 0.099, 0.011);
-  EXPECT_EQ(robot_view.find("frame_id")->string(), "world");
+  const auto robot_view = parsed(view.latest("roachlab/view/robot")->json);
+  EXPECT_NEAR(robot_view.at("pose").at("position").at("x").as_number("x"), 0.099, 0.011);
+  EXPECT_EQ(robot_view.at("frame_id").as_string("f"), "world");
 }
 
 TEST(LiveView, PathsAreFoxglovePosesInTheWorldFrame) {
@@ -142,12 +118,12 @@ TEST(LiveView, PathsAreFoxglovePosesInTheWorldFrame) {
   }
   const auto out = view.on_planner_path(path, 0);
   ASSERT_EQ(out.size(), 1u);
-  const auto j = lv::JsonValue::parse(out[0].json);
-  const auto& poses = j.find("poses")->array();
+  const auto j = parsed(out[0].json);
+  const auto& poses = j.at("poses").as_array("poses");
   ASSERT_EQ(poses.size(), 3u);
   // Heading along the path: +x for the first, +y (yaw 90 deg: qz = qw) for the last two.
-  EXPECT_NEAR(poses[0].find("orientation")->find("z")->number(), 0, 1e-9);
-  EXPECT_NEAR(poses[2].find("orientation")->find("z")->number(), std::sqrt(0.5), 1e-6);
+  EXPECT_NEAR(poses[0].at("orientation").at("z").as_number("z"), 0, 1e-9);
+  EXPECT_NEAR(poses[2].at("orientation").at("z").as_number("z"), std::sqrt(0.5), 1e-6);
   EXPECT_TRUE(view.latest("roachlab/view/desired_path"));
 
   roach::PlannerStatus s;
@@ -175,16 +151,15 @@ TEST(LiveView, StatusShowsEveryServiceAndTheSilentOnes) {
   roach::SimGroundTruth g;
   g.terrain("turf");
   view.on_ground_truth(g, 1'100'000'000);
-  const auto now = lv::JsonValue::parse(view.latest("roachlab/view/status")->json);
-  EXPECT_EQ(now.find("terrain")->string(), "turf");
-  const auto& svc = now.find("services")->array().at(0);
-  EXPECT_EQ(svc.find("service")->string(), "radio_gateway@lab");
-  EXPECT_EQ(svc.find("state")->string(), "failsafe");
+  const auto now = parsed(view.latest("roachlab/view/status")->json);
+  EXPECT_EQ(now.at("terrain").as_string("t"), "turf");
+  const auto& svc = now.at("services").as_array("s").at(0);
+  EXPECT_EQ(svc.at("service").as_string("s"), "radio_gateway@lab");
+  EXPECT_EQ(svc.at("state").as_string("s"), "failsafe");
   const auto later = view.tick(4'000'000'000);
   ASSERT_EQ(later.size(), 1u);
-  EXPECT_EQ(
-      lv::JsonValue::parse(later[0].json).find("services")->array().at(0).find("state")->string(),
-      "silent");
+  EXPECT_EQ(parsed(later[0].json).at("services").as_array("s").at(0).at("state").as_string("s"),
+            "silent");
 }
 
 }  // namespace

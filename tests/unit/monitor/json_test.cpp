@@ -1,17 +1,19 @@
-// Every IDL type's JSON encoder: the output parses as JSON (RFC 8259 parser of roachlab_data),
-// numbers come back bit-identical, enums by name, sequences as arrays, images without pixels.
-#include "json.hpp"  // roachlab_data's parser (common/data/src)
+// Every IDL type's JSON encoder: the output parses as JSON (the project's RFC 8259 reader,
+// core/json_value.hpp), numbers come back bit-identical, enums by name, sequences as arrays, images
+// without pixels.
+
+#include "roachlab/monitor/json.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "roachlab/monitor/json.hpp"
+#include "roachlab/core/json_value.hpp"  // the project's JSON reader
 
 namespace {
 using namespace roachlab::monitor;
-namespace json = roachlab::data::json;
+namespace json = roachlab::json;
 
 json::Value parse(const std::string& text) {
   return json::parse(text, "encoder output");

@@ -52,4 +52,7 @@ class StatusReporter {
   std::unique_ptr<Writer<roach::ServiceStatus>> writer_;
 };
 
+// The state's name as tools print it: starting, running, degraded, failsafe, stopping, error.
+const char* service_state_name(roach::ServiceState s);
+
 }  // namespace roachlab::dds

@@ -1,4 +1,5 @@
-// Minimal JSON value, writer and parser for meta.json (internal to roachlab_data). Supports the
+// Minimal JSON value, writer and parser: the project's one JSON reader (dataset meta.json, the
+// live-view bridge's client requests). Supports the
 // whole JSON grammar (RFC 8259) except that numbers are kept as double and \u escapes outside
 // the Basic Multilingual Plane are decoded pairwise.
 #pragma once
@@ -10,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace roachlab::data::json {
+namespace roachlab::json {
 
 class Value {
  public:
@@ -56,4 +57,4 @@ class Value {
 // Throws std::runtime_error("<origin>: offset N: ...") on malformed text.
 Value parse(const std::string& text, const std::string& origin);
 
-}  // namespace roachlab::data::json
+}  // namespace roachlab::json

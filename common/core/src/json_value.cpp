@@ -1,4 +1,4 @@
-#include "json.hpp"
+#include "roachlab/core/json_value.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 
 #include "roachlab/core/json_text.hpp"
 
-namespace roachlab::data::json {
+namespace roachlab::json {
 namespace {
 
 const char* type_name(Value::Type t) {
@@ -424,4 +424,4 @@ Value parse(const std::string& text, const std::string& origin) {
   return Parser(text, origin).document();
 }
 
-}  // namespace roachlab::data::json
+}  // namespace roachlab::json
