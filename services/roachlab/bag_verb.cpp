@@ -282,10 +282,14 @@ int info(const std::string& file) {
   for (const auto& [id, ch] : s.channels) {
     const auto n = s.counts.per_channel.count(id) ? s.counts.per_channel.at(id) : 0;
     const auto sc = s.schemas.find(ch.schema_id);
+    // The topic's rate over its own span (a topic that ran for part of the file is not diluted).
+    double span = 0;
+    if (auto sp = s.counts.per_channel_span.find(id); sp != s.counts.per_channel_span.end())
+      span = static_cast<double>(sp->second.second - sp->second.first) * 1e-9;
     std::printf("  %-28s %-22s %8llu msgs  %7.2f Hz\n", ch.topic.c_str(),
                 sc == s.schemas.end() ? "-" : sc->second.name.c_str(),
                 static_cast<unsigned long long>(n),
-                duration > 0 && n > 1 ? static_cast<double>(n - 1) / duration : 0.0);
+                span > 0 && n > 1 ? static_cast<double>(n - 1) / span : 0.0);
   }
   return s.complete ? 0 : 1;
 }

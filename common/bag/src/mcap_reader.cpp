@@ -107,6 +107,9 @@ class Scanner {
     c.last_log_time_ns = std::max(c.last_log_time_ns, h.log_time_ns);
     ++c.messages;
     ++c.per_channel[h.channel_id];
+    auto span = c.per_channel_span.try_emplace(h.channel_id, h.log_time_ns, h.log_time_ns);
+    span.first->second.first = std::min(span.first->second.first, h.log_time_ns);
+    span.first->second.second = std::max(span.first->second.second, h.log_time_ns);
   }
 
   bool chunk(Decoder& d) {

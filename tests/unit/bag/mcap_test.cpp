@@ -88,6 +88,8 @@ TEST(Mcap, WrittenFileReadsBackRecordForRecord) {
     EXPECT_GT(scan.counts.chunks, 10u);
     EXPECT_EQ(scan.counts.per_channel.at(w.b), 100u);
     EXPECT_EQ(scan.counts.per_channel.at(w.a), 200u);
+    EXPECT_EQ(scan.counts.per_channel_span.at(w.b).first, 1000u);
+    EXPECT_EQ(scan.counts.per_channel_span.at(w.b).second, 1000u + 10 * 297);
     EXPECT_EQ(scan.counts.first_log_time_ns, 1000u);
     EXPECT_EQ(scan.counts.last_log_time_ns, 1000u + 10 * 299);
     ASSERT_EQ(scan.channels.size(), 2u);

@@ -81,6 +81,8 @@ struct McapCounts {
   std::uint64_t first_log_time_ns = 0;  // 0 when there are no messages
   std::uint64_t last_log_time_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;  // channel id -> messages
+  // channel id -> (first, last) log time of its messages (filled by the reader)
+  std::map<std::uint16_t, std::pair<std::uint64_t, std::uint64_t>> per_channel_span;
 };
 
 class McapWriter {
