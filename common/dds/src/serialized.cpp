@@ -159,13 +159,6 @@ class TypedSerializedWriter final : public SerializedWriter {
 
 }  // namespace
 
-const TopicInfo* find_topic(std::string_view name) {
-  for (const auto& t : kAllTopics)
-    if (t.name == name)
-      return &t;
-  return nullptr;
-}
-
 std::unique_ptr<SerializedReader> create_serialized_reader(Participant& participant,
                                                            std::string_view topic,
                                                            SerializedCallback callback) {

@@ -16,14 +16,6 @@ namespace roachlab::monitor {
 namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
-const dds::TopicInfo* find_topic(const std::string& name) {
-  for (const auto& t : dds::kAllTopics) {
-    if (t.name == name)
-      return &t;
-  }
-  return nullptr;
-}
-
 bool Monitor::is_monitor(const ParticipantInfo& p) {
   return p.roachlab && p.service == kMonitorService;
 }
@@ -201,7 +193,7 @@ struct Monitor::Impl {
 
 Monitor::Monitor(MonitorSettings config) : impl_(std::make_unique<Impl>()) {
   for (const auto& t : config.topics) {
-    if (find_topic(t) == nullptr)
+    if (dds::find_topic(t) == nullptr)
       throw std::invalid_argument("unknown topic '" + t + "'");
   }
   impl_->config = std::move(config);

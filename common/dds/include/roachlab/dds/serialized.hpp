@@ -17,9 +17,6 @@
 
 namespace roachlab::dds {
 
-// The topic called `name` in kAllTopics, or nullptr.
-const TopicInfo* find_topic(std::string_view name);
-
 class SerializedReader {
  public:
   virtual ~SerializedReader() = default;

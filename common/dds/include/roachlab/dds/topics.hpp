@@ -71,6 +71,14 @@ inline constexpr std::array<TopicInfo, kTopicCount> kAllTopics{
     {ROACHLAB_DDS_TOPICS(ROACHLAB_DDS_INFO)}};
 #undef ROACHLAB_DDS_INFO
 
+// The topic called `name` in kAllTopics, or nullptr.
+constexpr const TopicInfo* find_topic(std::string_view name) {
+  for (const auto& t : kAllTopics)
+    if (t.name == name)
+      return &t;
+  return nullptr;
+}
+
 namespace detail {
 constexpr bool role_seen_before(std::size_t i) {
   for (std::size_t j = 0; j < i; ++j)

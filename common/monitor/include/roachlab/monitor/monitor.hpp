@@ -102,7 +102,4 @@ class Monitor {
   std::unique_ptr<Impl> impl_;
 };
 
-// Looks a topic up in dds::kAllTopics; nullptr if unknown.
-const dds::TopicInfo* find_topic(const std::string& name);
-
 }  // namespace roachlab::monitor
