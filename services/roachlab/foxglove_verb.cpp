@@ -8,6 +8,7 @@
 // subscriptions; DDS callbacks post their messages to it. A client that does not keep up (more
 // than --client-buffer-mib queued) loses messages, counted, instead of growing the bridge.
 #define ASIO_STANDALONE
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,7 @@ class Bridge {
                    std::string(idl::kRoachIdl), "omgidl"});
     for (const auto& v : lv::LiveView::channels())
       add_channel({id++, v.topic, "json", v.schema_name, v.schema, "jsonschema"});
+    subscribers_ = std::make_unique<std::atomic<int>[]>(id);
     session_ = std::to_string(wall_now_ns());
   }
 
@@ -75,7 +77,7 @@ class Bridge {
     server_.set_reuse_addr(true);
     server_.set_validate_handler([this](Hdl h) { return validate(h); });
     server_.set_open_handler([this](Hdl h) { on_open(h); });
-    server_.set_close_handler([this](Hdl h) { clients_.erase(h); });
+    server_.set_close_handler([this](Hdl h) { on_close(h); });
     server_.set_message_handler(
         [this](Hdl h, Server::message_ptr m) { on_message(h, m->get_opcode(), m->get_payload()); });
     server_.set_http_handler([this](Hdl h) { on_http(h); });
@@ -147,6 +149,15 @@ class Bridge {
     return false;
   }
 
+  void on_close(Hdl h) {
+    auto it = clients_.find(h);
+    if (it == clients_.end())
+      return;
+    for (const auto& [sub, channel] : it->second.subs.all())
+      --subscribers_[channel];
+    clients_.erase(it);
+  }
+
   void on_open(Hdl h) {
     clients_[h];
     std::vector<lv::ChannelSpec> all;
@@ -178,13 +189,15 @@ class Bridge {
           send_text(h, lv::status_json(1, why));
           continue;
         }
+        ++subscribers_[channel];
         // A view's newest message at once, so a late viewer sees the path and status.
         if (auto latest = view_.latest(channels_.at(channel).topic))
           send_binary(h, sub, wall_now_ns(), latest->json);
       }
     } else if (auto* u = std::get_if<lv::Unsubscribe>(&req)) {
       for (auto sub : u->subscription_ids)
-        it->second.subs.remove(sub);
+        if (auto channel = it->second.subs.remove(sub))
+          --subscribers_[*channel];
     } else {
       send_text(h, lv::status_json(1, "'" + std::get<lv::Unsupported>(req).op +
                                           "' is not offered by this bridge"));
@@ -263,6 +276,9 @@ class Bridge {
       readers_.push_back(dds::create_serialized_reader(
           *participant_, t.name,
           [this, channel](const std::uint8_t* d, std::size_t n, const dds::SampleMeta& meta) {
+            // No client on this channel: no copy, no post (camera images are 2 MiB at 10 Hz).
+            if (subscribers_[channel].load(std::memory_order_relaxed) == 0)
+              return;
             std::string bytes(reinterpret_cast<const char*>(d), n);
             const std::int64_t t_ns =
                 meta.reception_timestamp_ns > 0 ? meta.reception_timestamp_ns : wall_now_ns();
@@ -286,6 +302,9 @@ class Bridge {
   std::string session_;
   std::map<std::uint32_t, lv::ChannelSpec> channels_;
   std::map<std::string, std::uint32_t> by_topic_;
+  // Subscriptions per channel id, over all clients: written on the io thread, read by the DDS
+  // callbacks to skip the topics nobody watches.
+  std::unique_ptr<std::atomic<int>[]> subscribers_;
   std::map<Hdl, Client, std::owner_less<Hdl>> clients_;  // io thread only
   lv::LiveView view_;                                    // io thread only
   std::uint64_t sent_ = 0, dropped_ = 0;                 // io thread only

@@ -98,8 +98,13 @@ std::string Subscriptions::add(std::uint32_t subscription, std::uint32_t channel
   return {};
 }
 
-void Subscriptions::remove(std::uint32_t subscription) {
-  by_id_.erase(subscription);
+std::optional<std::uint32_t> Subscriptions::remove(std::uint32_t subscription) {
+  auto it = by_id_.find(subscription);
+  if (it == by_id_.end())
+    return std::nullopt;
+  const std::uint32_t channel = it->second;
+  by_id_.erase(it);
+  return channel;
 }
 
 std::optional<std::uint32_t> Subscriptions::on_channel(std::uint32_t channel) const {

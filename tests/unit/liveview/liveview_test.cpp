@@ -50,7 +50,8 @@ TEST(FoxgloveProtocol, SubscriptionRules) {
   EXPECT_NE(s.add(12, 9, advertised), "");  // not advertised
   EXPECT_EQ(s.on_channel(1), 10u);
   EXPECT_FALSE(s.on_channel(2));
-  s.remove(10);
+  EXPECT_EQ(s.remove(10), 1u);  // the channel it was on
+  EXPECT_FALSE(s.remove(10));   // no longer active
   EXPECT_FALSE(s.on_channel(1));
   EXPECT_EQ(s.add(10, 2, advertised), "");  // reusable after unsubscribing
 }

@@ -57,7 +57,10 @@ class Subscriptions {
   // "" when added, else why not (sent back to the client as a status message).
   std::string add(std::uint32_t subscription, std::uint32_t channel,
                   const std::map<std::uint32_t, ChannelSpec>& advertised);
-  void remove(std::uint32_t subscription);
+  // The channel the subscription was on (nothing if it was not active).
+  std::optional<std::uint32_t> remove(std::uint32_t subscription);
+  // subscription id -> channel id
+  const std::map<std::uint32_t, std::uint32_t>& all() const { return by_id_; }
   // The client's subscription ids on `channel` (at most one by the protocol).
   std::optional<std::uint32_t> on_channel(std::uint32_t channel) const;
   std::size_t size() const { return by_id_.size(); }
