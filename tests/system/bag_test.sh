@@ -21,43 +21,19 @@
 #             within a tick's wake-up latency)
 # usage: bag_test.sh <roachlab> <sim> <radio_gateway> <mocap> <planner> <tests/js dir>
 set -euo pipefail
-abs() { (cd "$(dirname "$1")" && echo "$(pwd)/$(basename "$1")"); }
+source "$(dirname "${BASH_SOURCE[0]}")/stack_lib.sh"
 roachlab=$(abs "$1") sim=$(abs "$2") gateway=$(abs "$3") mocap=$(abs "$4") planner=$(abs "$5")
 js=$(abs "$6")
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]+"${pids[@]}"}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 cd "$work"
-export ROACHLAB_DOMAIN=65 ROACHLAB_TRANSPORT=loopback
-fails=0
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-if [ ! -d "$js/node_modules/@mcap/core" ]; then
-  echo "FAIL: $js/node_modules is missing: the test set-up installs it (npm ci --prefix $js)"
-  exit 1
-fi
+export ROACHLAB_DOMAIN=65
+need_js "$js" @mcap/core @foxglove/omgidl-serialization fzstd
 check() { node "$js/mcap_check.mjs" "$@"; }
 # json <file> <python expression over j>
 json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"; }
 
-port=$((20000 + $$ % 20000))
-"$sim" --seed 3 --radio-link "$work/radio0" --natnet-port "$port" --camera-rate 0 \
-  --arena 1x1:6:carpet >sim.log 2>&1 &
-pids+=($!)
-sleep 1
-"$gateway" --device "$work/radio0" >gateway.log 2>&1 &
-pids+=($!)
-"$mocap" --server 127.0.0.1 --command-port "$port" --interface 127.0.0.1 >mocap.log 2>&1 &
-pids+=($!)
+start_twin_stack "$sim" "$gateway" "$mocap" 3 1x1:6:carpet
 sleep 2
-for p in "${pids[@]}"; do
-  kill -0 "$p" 2>/dev/null || { tail -n 3 ./*.log; echo "FAIL: a service of the stack exited"; exit 1; }
-done
+all_alive
 
 # ---- record a live run
 # The recorder runs until it is stopped (SIGTERM, as Ctrl-C), a second after the drive ended:
@@ -242,4 +218,4 @@ echo "not a recording" >junk.mcap
 expect 1 "not an MCAP file" bag info junk.mcap
 expect 1 "not an MCAP file" bag play junk.mcap
 
-[ "$fails" -eq 0 ] && echo "all bag checks passed" || { echo "$fails bag checks failed"; exit 1; }
+finish bag

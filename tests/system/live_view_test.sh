@@ -15,49 +15,26 @@
 # usage: live_view_test.sh <roachlab> <sim> <radio_gateway> <mocap> <planner> <tests/js dir>
 #                          [screenshot.png]
 set -euo pipefail
-abs() { (cd "$(dirname "$1")" && echo "$(pwd)/$(basename "$1")"); }
+source "$(dirname "${BASH_SOURCE[0]}")/stack_lib.sh"
 roachlab=$(abs "$1") sim=$(abs "$2") gateway=$(abs "$3") mocap=$(abs "$4") planner=$(abs "$5")
 js=$(abs "$6")
 shot=${7:+$(abs "$7")}
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]+"${pids[@]}"}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 cd "$work"
-export ROACHLAB_DOMAIN=67 ROACHLAB_TRANSPORT=loopback
-fails=0
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-for need in "$js/node_modules/@foxglove/ws-protocol" "$js/node_modules/puppeteer-core"; do
-  [ -d "$need" ] || { echo "FAIL: $need is missing: the test set-up installs it (npm ci --prefix $js)"; exit 1; }
-done
+export ROACHLAB_DOMAIN=67
+need_js "$js" @foxglove/ws-protocol @foxglove/omgidl-serialization ws puppeteer-core
 chromium=${CHROMIUM:-/usr/bin/chromium}
 [ -x "$chromium" ] || { echo "FAIL: $chromium is missing: the test set-up installs Debian's chromium"; exit 1; }
 
 "$roachlab" collect --terrain carpet --rollouts 150 --out data >collect.log
 "$roachlab" train --data data --model plain --epochs 30 --out plain.model >train.log
 
-port=$((20000 + $$ % 20000))
-"$sim" --seed 5 --radio-link "$work/radio0" --natnet-port "$port" --camera-rate 0 \
-  --arena 1x1:10:carpet >sim.log 2>&1 &
-pids+=($!)
-sleep 1
-"$gateway" --device "$work/radio0" >gateway.log 2>&1 &
-pids+=($!)
-"$mocap" --server 127.0.0.1 --command-port "$port" --interface 127.0.0.1 >mocap.log 2>&1 &
-pids+=($!)
+start_twin_stack "$sim" "$gateway" "$mocap" 5 1x1:10:carpet
 "$roachlab" foxglove --port 0 >bridge.log 2>&1 &
 pids+=($!)
 sleep 2
 "$planner" --planner mppi --model plain.model --path straight --arena-half-size 5 >planner.log 2>&1 &
 pids+=($!)
-for p in "${pids[@]}"; do
-  kill -0 "$p" 2>/dev/null || { tail -n 3 ./*.log; echo "FAIL: a process of the stack exited"; exit 1; }
-done
+all_alive
 bport=$(sed -n 's|^roachlab foxglove: ws://[0-9.]*:\([0-9]*\) .*|\1|p' bridge.log)
 [ -n "$bport" ] || { cat bridge.log; echo "FAIL: the bridge did not print its port"; exit 1; }
 pass "bridge on port $bport"
@@ -90,4 +67,4 @@ code=$(curl -s -o /dev/null -w '%{http_code}' -H 'Connection: Upgrade' -H 'Upgra
 
 kill -TERM "${pids[3]}"
 wait "${pids[3]}" && pass "bridge stopped on SIGTERM: $(tail -n 1 bridge.log)" || fail "bridge exit: $(tail -n 3 bridge.log)"
-[ "$fails" -eq 0 ] && echo "all live-view checks passed" || { echo "$fails live-view checks failed"; exit 1; }
+finish live-view
